@@ -3,7 +3,9 @@
 //! `railbridge bench link` measures, in one run on this machine:
 //! - the plain zenoh request–reply round trip on loopback (a raw queryable that
 //!   echoes its payload, no codec), to another process and to another session in
-//!   this process (p50, p90, mean);
+//!   this process (p50, p90, mean), and to two processes at once (both requests
+//!   sent, then both replies awaited: the transport pattern of one
+//!   parallel-implicit iteration, with no protocol);
 //! - the wall time per coupling iteration of the two-mass oscillator in the
 //!   spawned and in-process placements, for both coupling schemes.
 //!
@@ -13,7 +15,11 @@
 //! mean of the two. The echo server and client poll with the same
 //! `--spin-wait-us` window as the nodes and the orchestrator, so the reference
 //! is the same transport with the same waiting policy (run with
-//! `--spin-wait-us 0` to compare plain blocking waits on both sides).
+//! `--spin-wait-us 0` to compare plain blocking waits on both sides). The spawned
+//! parallel-implicit runs are also bracketed by the two-process fan-out, which
+//! separates what the protocol costs from what the machine's scheduler costs
+//! when three processes share its cores. `--repeat N` measures every run N times
+//! and prints the median ratios.
 
 use crate::run::{RunOptions, run};
 use railbridge_schemas::ids::RunId;
@@ -43,6 +49,10 @@ enum What {
         /// Polling window of every waiting thread before it blocks, µs (0: block at once).
         #[arg(long, default_value_t = 300)]
         spin_wait_us: u64,
+        /// Measure every coupled run this many times and print the median ratios
+        /// (round trips on a virtual machine move by a factor of 2 from minute to minute).
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
     },
     /// (internal) the echo server of `bench link`.
     #[command(hide = true)]
@@ -63,7 +73,13 @@ pub fn run_bench(args: Args) -> anyhow::Result<()> {
             round_trips,
             steps,
             spin_wait_us,
-        } => link_bench(round_trips, steps, Duration::from_micros(spin_wait_us)),
+            repeat,
+        } => link_bench(
+            round_trips,
+            steps,
+            Duration::from_micros(spin_wait_us),
+            repeat,
+        ),
         What::EchoServer {
             run_id,
             connect,
@@ -133,8 +149,15 @@ fn echo_once(
     payload: &[u8],
     spin_wait: Duration,
 ) -> anyhow::Result<Vec<u8>> {
+    let replies = echo_send(session, run, payload)?;
+    echo_wait(replies, spin_wait)
+}
+
+type EchoReplies = zenoh::handlers::FifoChannelHandler<zenoh::query::Reply>;
+
+fn echo_send(session: &Session, run: &RunId, payload: &[u8]) -> anyhow::Result<EchoReplies> {
     use zenoh::qos::CongestionControl;
-    let replies = session
+    session
         .get(keys::bench_echo(run))
         .payload(payload.to_vec())
         .congestion_control(CongestionControl::Block)
@@ -142,7 +165,10 @@ fn echo_once(
         .consolidation(zenoh::query::ConsolidationMode::None)
         .timeout(Duration::from_secs(5))
         .wait()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        .map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+fn echo_wait(replies: EchoReplies, spin_wait: Duration) -> anyhow::Result<Vec<u8>> {
     let reply = match spin(spin_wait, || replies.try_recv().ok().flatten()) {
         Some(r) => r,
         None => replies
@@ -179,20 +205,32 @@ fn wait_for_echo(session: &Session, run: &RunId) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Round trips to every echo server of `runs` at once: all requests are sent,
+/// then every reply awaited (one server: a plain round trip).
 fn measure_round_trip(
     session: &Session,
-    run: &RunId,
+    runs: &[&RunId],
     n: usize,
     spin_wait: Duration,
 ) -> anyhow::Result<RoundTrip> {
     let payload = vec![0u8; 48]; // about the size of one oscillator request
+    let once = || -> anyhow::Result<()> {
+        let pending = runs
+            .iter()
+            .map(|run| echo_send(session, run, &payload))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        for replies in pending {
+            echo_wait(replies, spin_wait)?;
+        }
+        Ok(())
+    };
     for _ in 0..200 {
-        echo_once(session, run, &payload, spin_wait)?;
+        once()?;
     }
     let mut us = Vec::with_capacity(n);
     for _ in 0..n {
         let t = Instant::now();
-        echo_once(session, run, &payload, spin_wait)?;
+        once()?;
         us.push(t.elapsed().as_secs_f64() * 1e6);
     }
     us.sort_by(f64::total_cmp);
@@ -244,21 +282,30 @@ initial = {{ x1_m = 0.01, v1_m_s = 0.0, x2_m = 0.0, v2_m_s = 0.0 }}
     )
 }
 
-fn link_bench(round_trips: usize, steps: u64, spin_wait: Duration) -> anyhow::Result<()> {
+fn link_bench(
+    round_trips: usize,
+    steps: u64,
+    spin_wait: Duration,
+    repeat: usize,
+) -> anyhow::Result<()> {
     anyhow::ensure!(round_trips >= 10, "--round-trips must be at least 10");
+    anyhow::ensure!(repeat >= 1, "--repeat must be at least 1");
     let session = link::open_session(&LinkConfig::loopback_listener())?;
     let endpoints = link::listening_endpoints(&session);
 
     // Echo server in another process, and on another session in this process;
     // both stay up for the whole benchmark.
-    let echo_process = RunId::fresh();
-    let mut child = std::process::Command::new(std::env::current_exe()?)
-        .args(["bench", "echo-server", "--run-id", echo_process.as_str()])
-        .args(endpoints.iter().flat_map(|e| ["--connect", e.as_str()]))
-        .args(["--spin-wait-us", &spin_wait.as_micros().to_string()])
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .spawn()?;
+    let spawn_echo = |run: &RunId| {
+        std::process::Command::new(std::env::current_exe()?)
+            .args(["bench", "echo-server", "--run-id", run.as_str()])
+            .args(endpoints.iter().flat_map(|e| ["--connect", e.as_str()]))
+            .args(["--spin-wait-us", &spin_wait.as_micros().to_string()])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .spawn()
+    };
+    let (echo_process, echo_process2) = (RunId::fresh(), RunId::fresh());
+    let mut children = [spawn_echo(&echo_process)?, spawn_echo(&echo_process2)?];
     let echo_thread = RunId::fresh();
     let (r2, eps) = (echo_thread.clone(), endpoints.clone());
     let server = std::thread::spawn(move || -> anyhow::Result<()> {
@@ -267,8 +314,9 @@ fn link_bench(round_trips: usize, steps: u64, spin_wait: Duration) -> anyhow::Re
     });
     let result = (|| -> anyhow::Result<()> {
         wait_for_echo(&session, &echo_process)?;
+        wait_for_echo(&session, &echo_process2)?;
         wait_for_echo(&session, &echo_thread)?;
-        let rtt = |run: &RunId| measure_round_trip(&session, run, round_trips, spin_wait);
+        let rtt = |run: &RunId| measure_round_trip(&session, &[run], round_trips, spin_wait);
 
         println!(
             "railbridge bench link — {round_trips} round trips per measurement, oscillator runs of \
@@ -287,6 +335,16 @@ fn link_bench(round_trips: usize, steps: u64, spin_wait: Duration) -> anyhow::Re
                 r.p50_us, r.p90_us, r.mean_us
             );
         }
+        let r = measure_round_trip(
+            &session,
+            &[&echo_process, &echo_process2],
+            round_trips,
+            spin_wait,
+        )?;
+        println!(
+            "  {:<34} p50 {:>8.1} µs   p90 {:>8.1} µs   mean {:>8.1} µs",
+            "to two processes at once", r.p50_us, r.p90_us, r.mean_us
+        );
         println!();
         println!(
             "two-mass oscillator, wall time per coupling iteration (loop only), against the p50 \
@@ -294,51 +352,117 @@ fn link_bench(round_trips: usize, steps: u64, spin_wait: Duration) -> anyhow::Re
         );
         let dir = tempdir()?;
         use crate::case::PlacementMode::{InProcess, Spawned};
-        for scheme in ["serial-implicit", "parallel-implicit"] {
-            // Serial: two stages, so two sequential round trips per iteration;
-            // parallel: both requests at once, one round trip.
-            let trips = if scheme == "serial-implicit" {
-                2.0
-            } else {
-                1.0
-            };
-            for (mode, session_kind, label) in [
-                (Spawned, "own", "spawned"),
-                (InProcess, "own", "in-process (own sessions)"),
-                (InProcess, "shared", "in-process (shared session)"),
-            ] {
-                let case_path = dir.join(format!("bench-{scheme}-{session_kind}.toml"));
-                std::fs::write(
-                    &case_path,
-                    oscillator_case(steps, scheme, session_kind, spin_wait),
-                )?;
-                let out_dir = dir.join(format!("out-{scheme}-{}-{session_kind}", mode.name()));
-                let reference_run = if mode == Spawned {
-                    &echo_process
+        let mut ratios: Vec<Ratios> = Vec::new();
+        for _ in 0..repeat {
+            for scheme in ["serial-implicit", "parallel-implicit"] {
+                // Serial: two stages, so two sequential round trips per iteration;
+                // parallel: both requests at once, one round trip.
+                let trips = if scheme == "serial-implicit" {
+                    2.0
                 } else {
-                    &echo_thread
+                    1.0
                 };
-                let before = rtt(reference_run)?;
-                let stats = run(&RunOptions {
-                    case_path,
-                    out_dir,
-                    placement: Some(mode),
-                    run_id: None,
-                    listen: None,
-                    progress: false,
-                })?;
-                let after = rtt(reference_run)?;
-                let reference = 0.5 * (before.p50_us + after.p50_us);
-                let per_iter = stats.loop_wall_s * 1e6 / stats.iterations as f64;
-                println!(
-                    "  {scheme:<18} {label:<28} {per_iter:>8.1} µs/iteration  ({:.2} iterations/step; \
-                     reference {:.1} → {:.1} µs; {:.2} × per iteration, {:.2} × per round trip)",
-                    stats.iterations as f64 / (stats.steps + 1) as f64,
-                    before.p50_us,
-                    after.p50_us,
-                    per_iter / reference,
-                    per_iter / (trips * reference)
+                for (mode, session_kind, label) in [
+                    (Spawned, "own", "spawned"),
+                    (InProcess, "own", "in-process (own sessions)"),
+                    (InProcess, "shared", "in-process (shared session)"),
+                ] {
+                    let case_path = dir.join(format!("bench-{scheme}-{session_kind}.toml"));
+                    std::fs::write(
+                        &case_path,
+                        oscillator_case(steps, scheme, session_kind, spin_wait),
+                    )?;
+                    let out_dir = dir.join(format!("out-{scheme}-{}-{session_kind}", mode.name()));
+                    let reference_run = if mode == Spawned {
+                        &echo_process
+                    } else {
+                        &echo_thread
+                    };
+                    // The parallel scheme's own transport pattern: one request to each
+                    // of two processes at once.
+                    let fan_out = mode == Spawned && scheme == "parallel-implicit";
+                    let fan = || {
+                        measure_round_trip(
+                            &session,
+                            &[&echo_process, &echo_process2],
+                            round_trips,
+                            spin_wait,
+                        )
+                    };
+                    let fan_before = if fan_out { Some(fan()?) } else { None };
+                    let before = rtt(reference_run)?;
+                    let stats = run(&RunOptions {
+                        case_path,
+                        out_dir,
+                        placement: Some(mode),
+                        run_id: None,
+                        listen: None,
+                        progress: false,
+                    })?;
+                    let after = rtt(reference_run)?;
+                    let fan_after = if fan_out { Some(fan()?) } else { None };
+                    let reference = 0.5 * (before.p50_us + after.p50_us);
+                    let per_iter = stats.loop_wall_s * 1e6 / stats.iterations as f64;
+                    let mut line = format!(
+                        "  {scheme:<18} {label:<28} {per_iter:>8.1} µs/iteration  ({:.2} iterations/step; \
+                         reference {:.1} → {:.1} µs; {:.2} × per iteration, {:.2} × per round trip",
+                        stats.iterations as f64 / (stats.steps + 1) as f64,
+                        before.p50_us,
+                        after.p50_us,
+                        per_iter / reference,
+                        per_iter / (trips * reference)
+                    );
+                    let mut fan_ratio = None;
+                    if let (Some(b), Some(a)) = (fan_before, fan_after) {
+                        let r = per_iter / (0.5 * (b.p50_us + a.p50_us));
+                        line.push_str(&format!(
+                            "; fan-out {:.1} → {:.1} µs, {r:.2} × the fan-out",
+                            b.p50_us, a.p50_us
+                        ));
+                        fan_ratio = Some(r);
+                    }
+                    println!("{line})");
+                    let entry = match ratios
+                        .iter_mut()
+                        .position(|r| r.scheme == scheme && r.label == label)
+                    {
+                        Some(i) => &mut ratios[i],
+                        None => {
+                            ratios.push(Ratios {
+                                scheme,
+                                label,
+                                trips,
+                                to_round_trip: Vec::new(),
+                                to_fan_out: Vec::new(),
+                            });
+                            ratios.last_mut().expect("just pushed")
+                        }
+                    };
+                    entry.to_round_trip.push(per_iter / reference);
+                    entry.to_fan_out.extend(fan_ratio);
+                }
+            }
+        }
+        if repeat > 1 {
+            println!();
+            println!("medians over {repeat} repetitions, per iteration:");
+            for Ratios {
+                scheme,
+                label,
+                trips,
+                to_round_trip: to_rtt,
+                to_fan_out: to_fan,
+            } in &mut ratios
+            {
+                let m = median(to_rtt);
+                let mut line = format!(
+                    "  {scheme:<18} {label:<28} {m:.2} × the round trip ({:.2} × per round trip)",
+                    m / *trips
                 );
+                if !to_fan.is_empty() {
+                    line.push_str(&format!(", {:.2} × the fan-out", median(to_fan)));
+                }
+                println!("{line}");
             }
         }
         let _ = std::fs::remove_dir_all(&dir);
@@ -348,11 +472,37 @@ fn link_bench(round_trips: usize, steps: u64, spin_wait: Duration) -> anyhow::Re
         );
         Ok(())
     })();
-    let _ = echo_once(&session, &echo_process, b"stop", Duration::ZERO);
-    let _ = echo_once(&session, &echo_thread, b"stop", Duration::ZERO);
-    let _ = child.wait();
+    for run in [&echo_process, &echo_process2, &echo_thread] {
+        let _ = echo_once(&session, run, b"stop", Duration::ZERO);
+    }
+    for child in &mut children {
+        let _ = child.wait();
+    }
     let _ = server.join();
     result
+}
+
+/// The per-iteration ratios of one (scheme, placement) over the repetitions.
+struct Ratios {
+    scheme: &'static str,
+    label: &'static str,
+    /// Sequential round trips per iteration (2 serial, 1 parallel).
+    trips: f64,
+    /// To the bracketing plain round trip.
+    to_round_trip: Vec<f64>,
+    /// To the bracketing fan-out to two processes (spawned parallel only).
+    to_fan_out: Vec<f64>,
+}
+
+/// The median of `v` (sorted in place); `v` is not empty.
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 fn tempdir() -> anyhow::Result<std::path::PathBuf> {
