@@ -57,6 +57,7 @@ fn host(model_toml: String, integration: NodeIntegration) -> Host<BridgeParticip
         monitor_stations_m: vec![25.0, 75.0, 150.0],
         model_toml,
         integration,
+        rigid_track: false,
     };
     let c = Command::Configure(Configure {
         dt_s: 0.002,

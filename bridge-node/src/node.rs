@@ -54,6 +54,10 @@
 //!
 //! Off the deck the record is all zeros.
 //!
+//! With `rigid_track = true` every wheel counts as off the deck: the track is
+//! rigid ground everywhere (the seed paper's "perfectly rigid track, i.e. no
+//! structure", its Figure 9), the deck carries nothing and stays at rest.
+//!
 //! ## Time integration and initial state
 //!
 //! Δt and α come from the run (`Setup::dt_s`, `Setup::hht`); the HHT-α scheme
@@ -131,6 +135,9 @@
 //! #   { method = "modal", modes = 30 }   HHT-α on the lowest 30 modes (all kinds).
 //! [integration]
 //! method = "direct"
+//! # Optional, default false: a rigid track instead of the bridge (the deck
+//! # carries nothing; every track record is zero).
+//! rigid_track = false
 //! ```
 
 #![deny(missing_docs)]
@@ -174,6 +181,12 @@ pub struct BridgeNodeConfig {
     pub model_toml: String,
     /// Time integration method (Δt and α come from the run).
     pub integration: NodeIntegration,
+    /// A perfectly rigid track, no structure (the seed paper's comparison of
+    /// its Figure 9): every wheel is treated as off the deck, so nothing loads
+    /// the deck, every `track_kinematics` record is zero and the deck monitors
+    /// stay at 0. The model is still read and checked. Default `false`.
+    #[serde(default)]
+    pub rigid_track: bool,
 }
 
 /// The time integration of the bridge node (Δt and α are the run's).
@@ -319,9 +332,9 @@ impl Configured {
         }
     }
 
-    /// Whether station s is on the deck.
+    /// Whether station s is on the deck (never, on a rigid track).
     fn on_deck(&self, s: f64) -> bool {
-        (0.0..=self.length_m).contains(&s)
+        !self.config.rigid_track && (0.0..=self.length_m).contains(&s)
     }
 
     /// Reads the rail loads: the point loads on the deck and the station of
@@ -591,6 +604,7 @@ gauge_m = {GAUGE}
             monitor_stations_m: vec![L / 2.0, 7.25],
             model_toml: beam_toml(damping),
             integration,
+            rigid_track: false,
         }
     }
 
@@ -958,6 +972,45 @@ gauge_m = {GAUGE}
             let o = advance(&mut h, step, dt, &loads);
             assert!(o.outputs[0].values.iter().all(|&v| v == 0.0));
             assert!(o.monitors.iter().all(|&v| v == 0.0), "{:?}", o.monitors);
+        }
+    }
+
+    // Reference: the definition of a rigid track (the seed paper's Figure 9
+    // comparison, "no structure"): wheels on the deck load nothing, every track
+    // record and every deck monitor is zero, and no wheel counts as loaded.
+    // The same loads on the flexible deck do move it (the check bites).
+    // Tolerance: exactly zero.
+    #[test]
+    fn a_rigid_track_carries_nothing_and_never_moves() {
+        let mut cfg = config(
+            2,
+            NodeIntegration::Modal { modes: 6 },
+            &rayleigh(5.0, 60.0, 0.02),
+        );
+        cfg.rigid_track = true;
+        let dt = 1e-3;
+        let mut rigid = host(&cfg, dt, -0.05);
+        cfg.rigid_track = false;
+        let mut flexible = host(&cfg, dt, -0.05);
+        let loads = rail_loads(&[L / 2.0, L / 2.0 + 2.5], 1.0e5, 1.0e4, 10.0);
+        let o = init(&mut rigid, &loads);
+        assert!(o.outputs[0].values.iter().all(|&v| v == 0.0));
+        init(&mut flexible, &loads);
+        for step in 1..=5 {
+            let o = advance(&mut rigid, step, dt, &loads);
+            assert!(o.outputs[0].values.iter().all(|&v| v == 0.0));
+            assert!(o.monitors.iter().all(|&v| v == 0.0), "{:?}", o.monitors);
+            assert_eq!(
+                rigid.handle(&req(step, 0.0, Command::Commit)),
+                Reply::Committed
+            );
+            let f = advance(&mut flexible, step, dt, &loads);
+            assert!(f.outputs[0].values.iter().any(|&v| v != 0.0));
+            assert_eq!(f.monitors.last(), Some(&4.0), "four wheels on the deck");
+            assert_eq!(
+                flexible.handle(&req(step, 0.0, Command::Commit)),
+                Reply::Committed
+            );
         }
     }
 
