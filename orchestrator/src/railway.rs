@@ -105,6 +105,11 @@ pub struct RailwayPlan {
     pub bridge: BridgeNodeConfig,
     /// The contact node's parameters.
     pub contact: ContactNodeConfig,
+    /// Lateral wheelset shift (m, y left) at which the left and the right
+    /// wheel reach flange contact, from the contact node's geometry table
+    /// (`None`: not within the table). Written to `summary.json` and drawn by
+    /// `railbridge plot` as the paper's Figure 9 limits.
+    pub flange_onset_m: [Option<f64>; 2],
 }
 
 impl RailwayPlan {
@@ -406,6 +411,17 @@ pub fn plan(
         dt_s,
         hht,
     )?;
+    let flange_onset_m = {
+        use railbridge_contact::geometry::Side;
+        let table = contact_node
+            .model()
+            .expect("a configured contact node has a model")
+            .table();
+        [
+            table.flange_onset(Side::Left),
+            table.flange_onset(Side::Right),
+        ]
+    };
     if vehicle.static_wheelset_height_m.is_none() {
         let starts = vehicle
             .start_up()
@@ -448,5 +464,6 @@ pub fn plan(
         vehicle,
         bridge,
         contact,
+        flange_onset_m,
     })
 }

@@ -139,6 +139,21 @@ pub struct Summary {
     pub wall_time_per_iteration_us: f64,
     /// The error that stopped the run, if any.
     pub error: Option<String>,
+    /// Vehicle–bridge runs: where the wheels reach flange contact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flange_contact: Option<FlangeContact>,
+}
+
+/// Where the wheels of a wheelset reach flange contact: the lateral shift of
+/// the wheelset on the track (m, y left) at which the left (positive shift) and
+/// the right wheel (negative shift) reach the flange angle of the contact
+/// node's geometry table; `null` when the table does not reach it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct FlangeContact {
+    /// Shift to the left at which the left wheel touches with its flange, m.
+    pub left_onset_m: Option<f64>,
+    /// Shift to the right (negative) at which the right wheel touches with its flange, m.
+    pub right_onset_m: Option<f64>,
 }
 
 /// Keeps `summary.json` up to date.

@@ -46,8 +46,19 @@ pub struct RunStats {
     pub total_wall_s: f64,
 }
 
-/// The nodes of a problem (`case_path` locates the files the case names).
-pub fn plan_nodes(case: &Case, case_path: &Path) -> anyhow::Result<Vec<NodeSpec>> {
+/// What planning a case gives: its nodes, and facts of the problem that go
+/// into `summary.json`.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The nodes of the run.
+    pub nodes: Vec<NodeSpec>,
+    /// Vehicle–bridge problems: the flange-contact onsets (see
+    /// [`crate::railway::RailwayPlan::flange_onset_m`]).
+    pub flange_contact: Option<crate::results::FlangeContact>,
+}
+
+/// Plans a problem (`case_path` locates the files the case names).
+pub fn plan(case: &Case, case_path: &Path) -> anyhow::Result<Planned> {
     match case.run.problem {
         Problem::VehicleBridge => {
             let (Some(vehicle), Some(bridge), Some(contact)) =
@@ -62,7 +73,13 @@ pub fn plan_nodes(case: &Case, case_path: &Path) -> anyhow::Result<Vec<NodeSpec>
             };
             let plan =
                 crate::railway::plan(case_path, &sections, case.run.time_step_s, case.run.alpha)?;
-            plan.nodes()
+            Ok(Planned {
+                nodes: plan.nodes()?,
+                flange_contact: Some(crate::results::FlangeContact {
+                    left_onset_m: plan.flange_onset_m[0],
+                    right_onset_m: plan.flange_onset_m[1],
+                }),
+            })
         }
         Problem::TwoMassOscillator => {
             let params = case
@@ -70,28 +87,36 @@ pub fn plan_nodes(case: &Case, case_path: &Path) -> anyhow::Result<Vec<NodeSpec>
                 .as_ref()
                 .context("the case has no [oscillator] section")?;
             let text = toml::to_string(params)?;
-            Ok(vec![
-                NodeSpec {
-                    id: NodeId::new("mass1")?,
-                    kind: crate::example_oscillator::MASS1_KIND.into(),
-                    stage: 0,
-                    parameters_toml: text.clone(),
-                },
-                NodeSpec {
-                    id: NodeId::new("mass2")?,
-                    kind: crate::example_oscillator::MASS2_KIND.into(),
-                    stage: 1,
-                    parameters_toml: text,
-                },
-            ])
+            Ok(Planned {
+                nodes: vec![
+                    NodeSpec {
+                        id: NodeId::new("mass1")?,
+                        kind: crate::example_oscillator::MASS1_KIND.into(),
+                        stage: 0,
+                        parameters_toml: text.clone(),
+                    },
+                    NodeSpec {
+                        id: NodeId::new("mass2")?,
+                        kind: crate::example_oscillator::MASS2_KIND.into(),
+                        stage: 1,
+                        parameters_toml: text,
+                    },
+                ],
+                flange_contact: None,
+            })
         }
     }
+}
+
+/// The nodes of a problem (`case_path` locates the files the case names).
+pub fn plan_nodes(case: &Case, case_path: &Path) -> anyhow::Result<Vec<NodeSpec>> {
+    plan(case, case_path).map(|p| p.nodes)
 }
 
 /// Reads and checks a case without running it (`railbridge validate`).
 pub fn validate(path: &Path) -> anyhow::Result<Case> {
     let case = Case::load(path)?;
-    plan_nodes(&case, path).map_err(|e| {
+    plan(&case, path).map_err(|e| {
         if crate::input::is_input_error(&e) {
             e
         } else {
@@ -106,7 +131,10 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<RunStats> {
     let started = Instant::now();
     let case = Case::load(&opts.case_path)?;
     let mode = opts.placement.unwrap_or(case.placement.mode);
-    let nodes = plan_nodes(&case, &opts.case_path).map_err(|e| {
+    let Planned {
+        nodes,
+        flange_contact,
+    } = plan(&case, &opts.case_path).map_err(|e| {
         if crate::input::is_input_error(&e) {
             e
         } else {
@@ -167,7 +195,7 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<RunStats> {
         timeout,
         placed: &mut placed,
     };
-    let result = drive(&case, opts, mode, &nodes, &run_id, &mut bus);
+    let result = drive(&case, opts, mode, &nodes, flange_contact, &run_id, &mut bus);
     // Shut every node down, whatever happened. A node that leaves right after
     // its shutdown reply (or is already gone) is not an error.
     let mut shutdown_result = Ok(());
@@ -316,6 +344,7 @@ fn drive(
     opts: &RunOptions,
     mode: PlacementMode,
     nodes: &[NodeSpec],
+    flange_contact: Option<crate::results::FlangeContact>,
     run_id: &RunId,
     bus: &mut dyn Bus,
 ) -> anyhow::Result<(u64, u64, f64)> {
@@ -346,6 +375,7 @@ fn drive(
         wall_time_s: 0.0,
         wall_time_per_iteration_us: 0.0,
         error: None,
+        flange_contact,
     };
     let mut summary = SummaryJson::create(&opts.out_dir.join("summary.json"), summary)?;
     let bar = if opts.progress {
