@@ -59,12 +59,13 @@ enum Command {
     Node(railbridge::node_cmd::Args),
     /// Benchmarks that print figures (`railbridge bench link`).
     Bench(railbridge::bench::Args),
-    // Sweep, Trains, Modes and Contact take their help texts from their `Args`
+    // Sweep, Trains, Modes, Contact and Plot take their help texts from their `Args`
     // (a doc comment here would replace the long help).
     Sweep(railbridge::cli::sweep::Args),
     Trains(railbridge::cli::trains::Args),
     Modes(railbridge::cli::modes::Args),
     Contact(railbridge::cli::contact::Args),
+    Plot(railbridge::cli::plot::Args),
     /// Multibody vehicle: static equilibrium and linear modes.
     Vehicle(railbridge::cli::vehicle::Args),
 }
@@ -91,6 +92,7 @@ fn main() -> ExitCode {
         Command::Trains(a) => railbridge::cli::trains::run(a),
         Command::Modes(a) => railbridge::cli::modes::run(a),
         Command::Contact(a) => railbridge::cli::contact::run(a),
+        Command::Plot(a) => railbridge::cli::plot::run(a),
         Command::Vehicle(a) => railbridge::cli::vehicle::run(a),
     };
     match result {

@@ -26,16 +26,43 @@ fn the_shipped_case_is_valid() {
     assert_eq!(code, 0, "{err}");
 }
 
-/// The shipped vehicle–bridge case (the README's main job) is valid: its
-/// files are found and every node accepts its parameters.
+/// The shipped vehicle–bridge cases (the README's main job and its
+/// rigid-track companion) are valid: their files are found and every node
+/// accepts its parameters.
 #[test]
-fn the_shipped_viaduct_case_is_valid() {
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/viaduct-gust.toml");
-    let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
-        .args(["validate", case.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+fn the_shipped_viaduct_cases_are_valid() {
+    for name in ["viaduct-gust.toml", "viaduct-gust-rigid-track.toml"] {
+        let case = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../cases")
+            .join(name);
+        let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
+            .args(["validate", case.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
+
+/// The rigid-track companion differs from the paper's case only by
+/// `bridge.rigid_track`, so the two runs compare the structure's effect alone.
+#[test]
+fn the_rigid_track_case_is_the_viaduct_case_without_the_structure() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases");
+    let read = |name: &str| -> toml::Table {
+        toml::from_str(&std::fs::read_to_string(dir.join(name)).unwrap()).unwrap()
+    };
+    let flexible = read("viaduct-gust.toml");
+    let mut rigid = read("viaduct-gust-rigid-track.toml");
+    let bridge = rigid["bridge"].as_table().cloned().unwrap();
+    assert_eq!(bridge.get("rigid_track"), Some(&toml::Value::Boolean(true)));
+    let mut bridge = bridge;
+    bridge.remove("rigid_track");
+    rigid.insert("bridge".into(), toml::Value::Table(bridge));
+    assert_eq!(rigid, flexible);
 }
 
 #[test]
@@ -107,4 +134,69 @@ fn a_missing_case_file_exits_2() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/case.toml"));
+}
+
+/// `railbridge plot` on bad input: a directory without a run, a timeseries.csv
+/// with a bad number (named by line and column), an unknown `--column` and more
+/// labels than runs all exit 2 and name what is wrong.
+#[test]
+fn plot_on_bad_input_names_the_problem_and_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let plot = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
+            .arg("plot")
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            o.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let (code, err) = plot(&[empty.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("empty") && err.contains("timeseries.csv"),
+        "{err}"
+    );
+
+    let bad = dir.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    std::fs::write(
+        bad.join("timeseries.csv"),
+        "t,x1,iterations,residual\n0.0,1.0,1,0.0\n0.1,oops,2,0.0\n",
+    )
+    .unwrap();
+    let (code, err) = plot(&[bad.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("line 3") && err.contains("`x1`") && err.contains("oops"),
+        "{err}"
+    );
+
+    let good = dir.path().join("good");
+    std::fs::create_dir(&good).unwrap();
+    std::fs::write(
+        good.join("timeseries.csv"),
+        "t,x1,x2,iterations,residual\n0.0,1.0,0.0,1,0.0\n0.1,0.5,0.2,2,0.0\n",
+    )
+    .unwrap();
+    let g = good.to_str().unwrap();
+    let (code, err) = plot(&[g, "--column", "nope"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("`nope`") && err.contains("x1"), "{err}");
+    let (code, err) = plot(&[g, "--label", "a", "--label", "b"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("2 labels for 1 runs"), "{err}");
+
+    // And a good run without summary.json plots, labelled as such.
+    let (code, err) = plot(&[g]);
+    assert_eq!(code, 0, "{err}");
+    let svg = std::fs::read_to_string(good.join("figures/oscillator.svg")).unwrap();
+    assert!(
+        svg.contains("good (no summary)"),
+        "the legend says the summary is missing"
+    );
 }

@@ -286,6 +286,126 @@ fn a_vehicle_on_rigid_track_stays_in_static_equilibrium() {
     }
 }
 
+/// Reference: the definition of the rigid track (`[bridge] rigid_track = true`,
+/// the seed paper's Figure 9 comparison, "no structure"): it must give exactly
+/// what the same vehicle does when the bridge is out of its reach (the same
+/// deck moved 1 km down the line), since off the deck the track is rigid
+/// ground. The vehicle is the gust vehicle of the paper's case with its gust
+/// triggered early (last wheelset past x = -25 m, at t ≈ 28 ms), so the car
+/// body really moves, and its front wheelsets run onto the deck. Tolerance:
+/// byte-identical `timeseries.csv`; the flexible deck in place gives other
+/// wheel loads (the check bites).
+#[test]
+fn a_rigid_track_equals_a_bridge_out_of_reach() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = cases_dir();
+    let gust = std::fs::read_to_string(cases.join("vehicles/manchester-gust.toml"))
+        .unwrap()
+        .replace(
+            "start_when_last_wheelset_passes_x_m = 0.0",
+            "start_when_last_wheelset_passes_x_m = -25.0",
+        );
+    assert!(gust.contains("= -25.0"), "the gust trigger was moved");
+    std::fs::write(dir.path().join("gust.toml"), gust).unwrap();
+    // Front wheelset 4.2 m before the deck at t = 0: on it after 0.15 s.
+    let start = -15.0;
+    let flexible = std::fs::read_to_string(case(dir.path(), start, 0.25, "in-process"))
+        .unwrap()
+        .replace(
+            &cases.join("vehicles/manchester.toml").display().to_string(),
+            "gust.toml",
+        );
+    assert!(flexible.contains("file = \"gust.toml\""));
+    let write = |name: &str, text: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    std::fs::write(
+        dir.path().join("far.toml"),
+        bridge_file().replace("[deck]\n", "[deck]\norigin_m = [1000.0, 0.0, 0.0]\n"),
+    )
+    .unwrap();
+    let rigid = write(
+        "rigid.toml",
+        flexible.replace("[bridge]\n", "[bridge]\nrigid_track = true\n"),
+    );
+    let far = write(
+        "far-case.toml",
+        flexible.replace("file = \"bridge.toml\"", "file = \"far.toml\""),
+    );
+    let flexible = write("flexible.toml", flexible);
+    let (header, rows) = run_case_ok(&rigid, &dir.path().join("rigid"), &[]);
+    run_case_ok(&far, &dir.path().join("far"), &[]);
+    let (_, flex_rows) = run_case_ok(&flexible, &dir.path().join("flexible"), &[]);
+    let a = std::fs::read(dir.path().join("rigid/timeseries.csv")).unwrap();
+    let b = std::fs::read(dir.path().join("far/timeseries.csv")).unwrap();
+    assert!(
+        a == b,
+        "rigid track and a bridge out of reach give different timeseries.csv"
+    );
+    let y = column(&header, "carbody_y_m");
+    let peak_y = rows.iter().fold(0.0f64, |m, r| m.max(r[y].abs()));
+    assert!(peak_y > 1e-3, "the gust moves the car body: {peak_y} m");
+    let loaded = column(&header, "bridge_loaded_wheels");
+    assert!(rows.iter().all(|r| r[loaded] == 0.0));
+    assert!(
+        flex_rows.last().unwrap()[loaded] > 0.0,
+        "the front wheelsets are on the flexible deck at the end"
+    );
+    let q = column(&header, "ws1_left_q_n");
+    let dq = rows
+        .iter()
+        .zip(&flex_rows)
+        .map(|(r, f)| (r[q] - f[q]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        dq > 10.0,
+        "the flexible deck changes the wheel loads: {dq} N"
+    );
+
+    // `railbridge plot` overlays the two runs (the paper's Figs. 9-11 layout):
+    // one chart per quantity, each in SVG and PNG, the runs named in the legend.
+    let figures = dir.path().join("figures");
+    let o = Command::new(railbridge_bin())
+        .arg("plot")
+        .arg(dir.path().join("flexible"))
+        .arg(dir.path().join("rigid"))
+        .args([
+            "--label",
+            "flexible deck",
+            "--label",
+            "rigid track",
+            "--out",
+        ])
+        .arg(&figures)
+        .args(["--column", "ws1_left_q_n"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for stem in [
+        "wheelset_lateral",
+        "carbody_lateral",
+        "carbody_lateral_acceleration",
+        "wheel_lateral_forces",
+        "wheel_vertical_forces",
+        "derailment_ratio",
+        "deck_vertical",
+        "deck_lateral",
+        "iterations",
+        "column_ws1_left_q_n",
+    ] {
+        let svg = std::fs::read_to_string(figures.join(format!("{stem}.svg")))
+            .unwrap_or_else(|e| panic!("{stem}.svg: {e}"));
+        assert!(
+            svg.contains("flexible deck") && svg.contains("rigid track"),
+            "{stem}.svg names both runs"
+        );
+        let png = std::fs::metadata(figures.join(format!("{stem}.png"))).unwrap();
+        assert!(png.len() > 1000, "{stem}.png is an image");
+    }
+}
+
 /// Midspan deflection of a simply supported span under moving constant loads
 /// by modal superposition (eq. (6) of the seed paper with sine modes), written
 /// independently of the bridge library: n modes, Newmark average

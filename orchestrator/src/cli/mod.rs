@@ -3,6 +3,7 @@
 
 pub mod contact;
 pub mod modes;
+pub mod plot;
 pub mod sweep;
 pub mod trains;
 pub mod vehicle;
