@@ -109,6 +109,23 @@ pub struct CouplingSection {
     /// Acceleration of the fixed-point iteration.
     #[serde(default)]
     pub acceleration: Acceleration,
+    /// The first iterate of a step: the last converged coupling data
+    /// (`constant`) or its linear extrapolation from the last two steps.
+    #[serde(default)]
+    pub predictor: Predictor,
+}
+
+/// The first iterate x⁰_{n+1} of a step's coupling data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Predictor {
+    /// x⁰_{n+1} = x_n, the converged data of the last step.
+    #[default]
+    Constant,
+    /// x⁰_{n+1} = 2 x_n − x_{n−1} (constant after the first step): exact for
+    /// data that moves linearly in time, such as the contact points of a
+    /// vehicle at constant speed.
+    Linear,
 }
 
 /// How the convergence measures combine.

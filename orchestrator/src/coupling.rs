@@ -28,10 +28,15 @@
 //!    step and of the last converged steps).
 //!
 //! The first iterate of a step is the converged coupling data of the previous
-//! step (constant extrapolation). Initialization runs the same iteration with
-//! `Initialize` at t_0, starting from zeros.
+//! step (`predictor = "constant"`, the default), or its linear extrapolation
+//! x⁰_{n+1} = 2 x_n − x_{n−1} (`"linear"`; constant for the first step), which
+//! removes the step-to-step drift of data that moves steadily — the contact
+//! points of a running vehicle move V Δt per step. Either way the converged
+//! data is the fixed point; only the iterations needed to reach it change.
+//! Initialization runs the same iteration with `Initialize` at t_0, starting
+//! from zeros.
 
-use crate::case::{Acceleration, Combine, CouplingSection, OnMaxIterations, Scheme};
+use crate::case::{Acceleration, Combine, CouplingSection, OnMaxIterations, Predictor, Scheme};
 use railbridge_schemas::ids::NodeId;
 use railbridge_schemas::node_to_orchestrator::{Interface, Outputs, Reply};
 use railbridge_schemas::orchestrator_to_node::{Command, Exchange, Request};
@@ -116,6 +121,8 @@ pub struct Coupler {
     uncommitted: Option<(u64, f64)>,
     /// Quasi-Newton state (IQN-ILS only).
     iqn: Option<crate::iqn::IqnIls>,
+    /// The converged coupling data of the step before the last (linear predictor).
+    before_last: Option<BTreeMap<String, Vec<f64>>>,
 }
 
 impl Coupler {
@@ -189,6 +196,7 @@ impl Coupler {
             },
             settings,
             uncommitted: None,
+            before_last: None,
         })
     }
 
@@ -291,6 +299,9 @@ impl Coupler {
     ) -> Result<StepReport, CouplingError> {
         // The first request of this step commits the previous one implicitly.
         self.uncommitted = None;
+        if !init {
+            self.predict();
+        }
         let max = self.settings.max_iterations;
         let mut previous_residual: Option<Vec<f64>> = None;
         let mut omega = match self.settings.acceleration {
@@ -469,6 +480,30 @@ impl Coupler {
         unreachable!("the loop returns at the last iteration")
     }
 
+    /// Sets the first iterate of a step from the converged coupling data
+    /// (see the module docs) and remembers that data for the next step.
+    fn predict(&mut self) {
+        let last: BTreeMap<String, Vec<f64>> = self
+            .coupling_ports
+            .iter()
+            .map(|n| (n.clone(), self.values[n].clone()))
+            .collect();
+        if self.settings.predictor == Predictor::Linear
+            && let Some(before) = &self.before_last
+        {
+            for (name, x_n) in &last {
+                let x = self
+                    .values
+                    .get_mut(name)
+                    .expect("coupling port has a value");
+                for ((xi, a), b) in x.iter_mut().zip(x_n).zip(&before[name]) {
+                    *xi = 2.0 * a - b;
+                }
+            }
+        }
+        self.before_last = Some(last);
+    }
+
     /// Commits the last converged step explicitly (after the last step of a run).
     pub fn finish(&mut self, bus: &mut dyn Bus) -> Result<(), CouplingError> {
         match self.uncommitted.take() {
@@ -526,11 +561,12 @@ mod tests {
     use railbridge_schemas::participant::{Host, Participant, ParticipantError, Setup};
     use railbridge_schemas::ports::PortSpec;
 
-    /// Writes y = a·u + b from input `u` (a linear map: the fixed point of
-    /// u = g(f(u)) is known in closed form).
+    /// Writes y = a·u + b + rate·t from input `u` at time t (a linear map: the
+    /// fixed point of u = g(f(u)) is known in closed form and moves linearly in t).
     struct Affine {
         a: f64,
         b: f64,
+        rate: f64,
         input: &'static str,
         output: &'static str,
         trial: f64,
@@ -555,8 +591,8 @@ mod tests {
         fn initialize(&mut self, inputs: &[Port]) -> Result<Outputs, ParticipantError> {
             self.advance(0.0, inputs)
         }
-        fn advance(&mut self, _: f64, inputs: &[Port]) -> Result<Outputs, ParticipantError> {
-            self.trial = self.a * inputs[0].values[0] + self.b;
+        fn advance(&mut self, t: f64, inputs: &[Port]) -> Result<Outputs, ParticipantError> {
+            self.trial = self.a * inputs[0].values[0] + self.b + self.rate * t;
             Ok(Outputs {
                 outputs: vec![Port::new(self.output, vec![self.trial])],
                 monitors: vec![self.trial],
@@ -584,6 +620,7 @@ mod tests {
             relative_tolerance: None,
             convergence: Combine::All,
             acceleration,
+            predictor: Predictor::Constant,
         }
     }
 
@@ -591,10 +628,21 @@ mod tests {
     /// Plain iteration contracts by 1.8 (diverges); Aitken on a linear scalar
     /// map is the secant method and lands on the fixed point at its 3rd iteration.
     fn setup(acceleration: Acceleration, scheme: Scheme) -> (Coupler, DirectBus) {
+        setup_drifting(acceleration, scheme, 0.0, Predictor::Constant)
+    }
+
+    /// [`setup`] with y = −0.9x + 3 + rate·t: the fixed point moves linearly in time.
+    fn setup_drifting(
+        acceleration: Acceleration,
+        scheme: Scheme,
+        rate: f64,
+        predictor: Predictor,
+    ) -> (Coupler, DirectBus) {
         let nodes = vec![
             Affine {
                 a: 2.0,
                 b: 1.0,
+                rate: 0.0,
                 input: "y",
                 output: "x",
                 trial: 0.0,
@@ -602,6 +650,7 @@ mod tests {
             Affine {
                 a: -0.9,
                 b: 3.0,
+                rate,
                 input: "x",
                 output: "y",
                 trial: 0.0,
@@ -639,10 +688,56 @@ mod tests {
             };
             infos.push(NodeInfo { id, interface });
         }
+        let mut settings = settings(acceleration, scheme);
+        settings.predictor = predictor;
         (
-            Coupler::new(infos, &[0, 1], settings(acceleration, scheme)).unwrap(),
+            Coupler::new(infos, &[0, 1], settings).unwrap(),
             DirectBus(hosts),
         )
+    }
+
+    /// Reference: the closed-form fixed point of x = 2y + 1, y = −0.9x + 3 + r t,
+    /// y* = (3 + r t − 0.9)/2.8, which moves linearly in t. The linear predictor
+    /// 2 x_n − x_{n−1} is then exact from the third step on (up to the converged
+    /// steps' own error: one or two iterations), the constant one starts 0.025
+    /// off (about 15 iterations at the relaxed map's contraction 0.16); both converge to y* to
+    /// 1e-12 (tolerance: the absolute measure 1e-13 times the map's gain).
+    #[test]
+    fn the_linear_predictor_is_exact_for_data_moving_linearly_in_time() {
+        let rate = 0.7;
+        let mut iterations = Vec::new();
+        for predictor in [Predictor::Constant, Predictor::Linear] {
+            let (mut c, mut bus) = setup_drifting(
+                Acceleration::Constant { relaxation: 0.3 },
+                Scheme::SerialImplicit,
+                rate,
+                predictor,
+            );
+            c.initialize(&mut bus, 0.0).unwrap();
+            let mut its = Vec::new();
+            for step in 1..=6u64 {
+                let t = 0.1 * (step - 1) as f64;
+                let r = c.advance(&mut bus, step, t).unwrap();
+                let y_star = (3.0 + rate * t - 0.9) / 2.8;
+                assert!(
+                    (r.monitors[1] - y_star).abs() < 1e-12,
+                    "{predictor:?}, step {step}: y = {} against {y_star}",
+                    r.monitors[1]
+                );
+                its.push(r.iterations);
+            }
+            iterations.push(its);
+        }
+        assert!(
+            iterations[1][2..].iter().all(|&i| i <= 2),
+            "linear: {:?}",
+            iterations[1]
+        );
+        assert!(
+            iterations[0][2..].iter().all(|&i| i >= 10),
+            "constant: {:?}",
+            iterations[0]
+        );
     }
 
     #[test]

@@ -19,7 +19,8 @@ Problems ([run] problem):\n\
   two-mass-oscillator  the proof case of the coupling machinery (cases/two-mass-oscillator.toml)\n\n\
 Coupling ([coupling]): scheme serial-implicit|parallel-implicit, max_iterations, \
 absolute_tolerance / relative_tolerance (preCICE's measures on each coupling port), convergence \
-all|any, acceleration { kind = none | constant | aitken | iqn-ils }."
+all|any, acceleration { kind = none | constant | aitken | iqn-ils }, predictor constant|linear \
+(the first iterate of a step: the last converged coupling data, or its linear extrapolation)."
 )]
 struct RunArgs {
     /// The case file (TOML), e.g. cases/viaduct-gust.toml.
