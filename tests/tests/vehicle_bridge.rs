@@ -406,6 +406,67 @@ fn a_rigid_track_equals_a_bridge_out_of_reach() {
     }
 }
 
+/// Reference: the fixed point of a step does not depend on its first iterate,
+/// so the linear predictor (`[coupling] predictor = "linear"`) must give the
+/// constant predictor's results up to the coupling tolerance (relative 1e-5 on
+/// the norm of the loads port: every wheel force within 1e-4 of the peak wheel
+/// load Q, the car body within 1e-6 m) in fewer iterations — the contact points move V Δt = 28 mm a step,
+/// which the linear predictor removes. The vehicle runs onto the deck.
+#[test]
+fn the_linear_predictor_gives_the_same_run_in_fewer_iterations() {
+    let dir = tempfile::tempdir().unwrap();
+    let constant = case(dir.path(), -12.0, 0.25, "in-process");
+    let text = std::fs::read_to_string(&constant).unwrap();
+    let linear = dir.path().join("linear.toml");
+    std::fs::write(
+        &linear,
+        text.replace("[placement]\n", "predictor = \"linear\"\n\n[placement]\n"),
+    )
+    .unwrap();
+    assert!(
+        std::fs::read_to_string(&linear)
+            .unwrap()
+            .contains("predictor = \"linear\"")
+    );
+    let (header, a) = run_case_ok(&constant, &dir.path().join("constant"), &[]);
+    let (_, b) = run_case_ok(&linear, &dir.path().join("linear"), &[]);
+    assert_eq!(a.len(), b.len());
+    let loaded = column(&header, "bridge_loaded_wheels");
+    assert!(
+        a.last().unwrap()[loaded] > 0.0,
+        "the vehicle reaches the deck"
+    );
+    let its = column(&header, "iterations");
+    let total = |rows: &[Vec<f64>]| rows.iter().map(|r| r[its]).sum::<f64>();
+    let (ta, tb) = (total(&a), total(&b));
+    assert!(tb < 0.8 * ta, "iterations: linear {tb}, constant {ta}");
+    // The measure is on the whole port, whose norm the vertical loads set.
+    let q = column(&header, "ws1_left_q_n");
+    let q_peak = a.iter().fold(0.0f64, |m, r| m.max(r[q].abs()));
+    for name in [
+        "ws1_left_q_n",
+        "ws1_left_y_n",
+        "ws4_right_q_n",
+        "ws4_right_y_n",
+    ] {
+        let c = column(&header, name);
+        let d = a
+            .iter()
+            .zip(&b)
+            .fold(0.0f64, |m, (r, s)| m.max((r[c] - s[c]).abs()));
+        assert!(
+            d <= 1e-4 * q_peak,
+            "{name}: differs by {d} N (Q peak {q_peak} N)"
+        );
+    }
+    let y = column(&header, "carbody_y_m");
+    let d = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (r, s)| m.max((r[y] - s[y]).abs()));
+    assert!(d <= 1e-6, "carbody_y_m differs by {d} m");
+}
+
 /// Midspan deflection of a simply supported span under moving constant loads
 /// by modal superposition (eq. (6) of the seed paper with sine modes), written
 /// independently of the bridge library: n modes, Newmark average
