@@ -139,6 +139,36 @@ fn ranges(series: &[Series], options: &ChartOptions) -> ((f64, f64), (f64, f64))
     (pad(x, 0.0), yr)
 }
 
+/// The text of an axis tick at `v` on an axis spanning `span`: as many decimals
+/// as the tick spacing needs (one more than a tenth of the span shows), trailing
+/// zeros dropped, no "-0"; scientific notation for very small or large values.
+pub fn tick_label(v: f64, span: f64) -> String {
+    let span = span.abs();
+    if v == 0.0 || (span > 0.0 && v.abs() < span * 1e-9) {
+        return "0".into();
+    }
+    let trim = |t: String| -> String {
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    };
+    let step = span / 10.0;
+    if !step.is_finite() || step < 1e-4 || v.abs() >= 1e6 {
+        let t = format!("{v:.3e}");
+        return match t.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", trim(m.to_string())),
+            None => t,
+        };
+    }
+    let decimals = (1.0 - step.log10().floor()).clamp(0.0, 10.0) as usize;
+    match trim(format!("{v:.decimals$}")) {
+        t if t == "-0" => "0".into(),
+        t => t,
+    }
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
@@ -161,6 +191,8 @@ fn draw<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
+        .x_label_formatter(&|v| tick_label(*v, x1 - x0))
+        .y_label_formatter(&|v| tick_label(*v, y1 - y0))
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
         .light_line_style(RGBColor(235, 235, 235))
@@ -221,6 +253,17 @@ fn draw<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_are_short_and_never_negative_zero() {
+        assert_eq!(tick_label(-1e-17, 0.9), "0");
+        assert_eq!(tick_label(-1e-4, 1.0), "0");
+        assert_eq!(tick_label(40.0, 70.0), "40");
+        assert_eq!(tick_label(0.25, 1.0), "0.25");
+        assert_eq!(tick_label(-0.1, 0.95), "-0.1");
+        assert_eq!(tick_label(2.5e-9, 1e-8), "2.5e-9");
+        assert_eq!(tick_label(3.0e6, 1e7), "3e6");
+    }
 
     #[test]
     fn writes_svg_and_png() {
