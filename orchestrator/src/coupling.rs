@@ -481,16 +481,18 @@ impl Coupler {
     }
 
     /// Sets the first iterate of a step from the converged coupling data
-    /// (see the module docs) and remembers that data for the next step.
+    /// (see the module docs) and, for the linear predictor, remembers that data
+    /// for the next step.
     fn predict(&mut self) {
+        if self.settings.predictor == Predictor::Constant {
+            return;
+        }
         let last: BTreeMap<String, Vec<f64>> = self
             .coupling_ports
             .iter()
             .map(|n| (n.clone(), self.values[n].clone()))
             .collect();
-        if self.settings.predictor == Predictor::Linear
-            && let Some(before) = &self.before_last
-        {
+        if let Some(before) = &self.before_last {
             for (name, x_n) in &last {
                 let x = self
                     .values

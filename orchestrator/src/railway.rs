@@ -105,11 +105,10 @@ pub struct RailwayPlan {
     pub bridge: BridgeNodeConfig,
     /// The contact node's parameters.
     pub contact: ContactNodeConfig,
-    /// Lateral wheelset shift (m, y left) at which the left and the right
-    /// wheel reach flange contact, from the contact node's geometry table
-    /// (`None`: not within the table). Written to `summary.json` and drawn by
-    /// `railbridge plot` as the paper's Figure 9 limits.
-    pub flange_onset_m: [Option<f64>; 2],
+    /// Lateral wheelset shifts at which the left and the right wheel reach
+    /// flange contact, from the contact node's geometry table. Written to
+    /// `summary.json` and drawn by `railbridge plot` as the paper's Figure 9 limits.
+    pub flange_contact: crate::results::FlangeContact,
 }
 
 impl RailwayPlan {
@@ -411,16 +410,16 @@ pub fn plan(
         dt_s,
         hht,
     )?;
-    let flange_onset_m = {
+    let flange_contact = {
         use railbridge_contact::geometry::Side;
         let table = contact_node
             .model()
             .expect("a configured contact node has a model")
             .table();
-        [
-            table.flange_onset(Side::Left),
-            table.flange_onset(Side::Right),
-        ]
+        crate::results::FlangeContact {
+            left_onset_m: table.flange_onset(Side::Left),
+            right_onset_m: table.flange_onset(Side::Right),
+        }
     };
     if vehicle.static_wheelset_height_m.is_none() {
         let starts = vehicle
@@ -464,6 +463,6 @@ pub fn plan(
         vehicle,
         bridge,
         contact,
-        flange_onset_m,
+        flange_contact,
     })
 }

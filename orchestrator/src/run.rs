@@ -53,7 +53,7 @@ pub struct Planned {
     /// The nodes of the run.
     pub nodes: Vec<NodeSpec>,
     /// Vehicle–bridge problems: the flange-contact onsets (see
-    /// [`crate::railway::RailwayPlan::flange_onset_m`]).
+    /// [`crate::railway::RailwayPlan::flange_contact`]).
     pub flange_contact: Option<crate::results::FlangeContact>,
 }
 
@@ -75,10 +75,7 @@ pub fn plan(case: &Case, case_path: &Path) -> anyhow::Result<Planned> {
                 crate::railway::plan(case_path, &sections, case.run.time_step_s, case.run.alpha)?;
             Ok(Planned {
                 nodes: plan.nodes()?,
-                flange_contact: Some(crate::results::FlangeContact {
-                    left_onset_m: plan.flange_onset_m[0],
-                    right_onset_m: plan.flange_onset_m[1],
-                }),
+                flange_contact: Some(plan.flange_contact),
             })
         }
         Problem::TwoMassOscillator => {
@@ -106,11 +103,6 @@ pub fn plan(case: &Case, case_path: &Path) -> anyhow::Result<Planned> {
             })
         }
     }
-}
-
-/// The nodes of a problem (`case_path` locates the files the case names).
-pub fn plan_nodes(case: &Case, case_path: &Path) -> anyhow::Result<Vec<NodeSpec>> {
-    plan(case, case_path).map(|p| p.nodes)
 }
 
 /// Reads and checks a case without running it (`railbridge validate`).

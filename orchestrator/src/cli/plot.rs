@@ -25,6 +25,7 @@
 
 use crate::input::InputError;
 use crate::plot::{ChartOptions, Series, line_chart_with};
+use crate::results::FlangeContact;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `railbridge plot`.
@@ -66,8 +67,8 @@ pub struct Run {
     pub header: Vec<String>,
     /// Values by column (same order as `header`), one entry per row.
     pub columns: Vec<Vec<f64>>,
-    /// Flange-contact onsets (left, right) of the wheelset shift, m, from `summary.json`.
-    pub flange_onset_m: [Option<f64>; 2],
+    /// Flange-contact onsets of the wheelset shift, from `summary.json`.
+    pub flange_contact: Option<FlangeContact>,
 }
 
 impl Run {
@@ -128,7 +129,7 @@ impl Run {
             .unwrap_or_else(|| dir.display().to_string());
         let mut label = label.map(str::to_string).unwrap_or(name);
         let summary_path = dir.join("summary.json");
-        let mut flange_onset_m = [None, None];
+        let mut flange_contact = None;
         if summary_path.is_file() {
             let text = std::fs::read_to_string(&summary_path).map_err(|e| {
                 InputError::new(&summary_path, format!("cannot read the file: {e}"))
@@ -139,9 +140,10 @@ impl Run {
                 label.push_str(" (partial)");
             }
             if let Some(f) = summary.get("flange_contact") {
-                let fc: crate::results::FlangeContact = serde_json::from_value(f.clone())
-                    .map_err(|e| InputError::key(&summary_path, "flange_contact", e))?;
-                flange_onset_m = [fc.left_onset_m, fc.right_onset_m];
+                flange_contact = Some(
+                    serde_json::from_value(f.clone())
+                        .map_err(|e| InputError::key(&summary_path, "flange_contact", e))?,
+                );
             }
         } else {
             label.push_str(" (no summary)");
@@ -150,7 +152,7 @@ impl Run {
             label,
             header,
             columns,
-            flange_onset_m,
+            flange_contact,
         })
     }
 
@@ -178,20 +180,18 @@ impl Run {
             .max()
     }
 
-    /// The columns whose name ends with `suffix` (e.g. every car's `carbody_y_m`).
-    fn ending_with<'a>(&'a self, suffix: &'a str) -> impl Iterator<Item = &'a str> + 'a {
-        self.header
-            .iter()
-            .filter(move |h| h.ends_with(suffix))
-            .map(String::as_str)
+    /// The columns `ws<N><suffix>` of the last wheelset N, for each suffix
+    /// (none if the run has no wheelsets).
+    fn last_wheelset_columns(&self, suffixes: &[&str]) -> Vec<String> {
+        match self.last_wheelset() {
+            Some(n) => suffixes.iter().map(|s| format!("ws{n}{s}")).collect(),
+            None => Vec::new(),
+        }
     }
 
-    /// The columns whose name starts with `prefix` (e.g. every `deck_uz_m@s`).
-    fn starting_with<'a>(&'a self, prefix: &'a str) -> impl Iterator<Item = &'a str> + 'a {
-        self.header
-            .iter()
-            .filter(move |h| h.starts_with(prefix))
-            .map(String::as_str)
+    /// The columns whose name passes `keep` (e.g. ends with `carbody_y_m`).
+    fn columns_where(&self, keep: impl Fn(&str) -> bool) -> Vec<String> {
+        self.header.iter().filter(|h| keep(h)).cloned().collect()
     }
 }
 
@@ -256,10 +256,6 @@ pub const Y_OVER_Q_LIMIT: f64 = 0.8;
 
 /// The charts of `runs` (see the module docs), plus one per extra column.
 pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
-    let owned = |it: &mut dyn Iterator<Item = &str>| it.map(str::to_string).collect::<Vec<_>>();
-    let last_ws = |r: &Run, fmt: &dyn Fn(usize) -> Vec<String>| {
-        r.last_wheelset().map(fmt).unwrap_or_default()
-    };
     let mut out = Vec::new();
 
     if let Some(mut c) = chart_of(
@@ -268,7 +264,7 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
         "Last wheelset: lateral position (world y)",
         "lateral position (mm)",
         1e3,
-        |r| last_ws(r, &|n| vec![format!("ws{n}_y_m")]),
+        |r| r.last_wheelset_columns(&["_y_m"]),
     ) {
         // Onsets are shifts relative to the rail; each distinct one is drawn once,
         // when the motion comes within a quarter of it (else it would flatten the
@@ -281,7 +277,8 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
             .fold(0.0, f64::max);
         let mut lines: Vec<(f64, String)> = Vec::new();
         for r in runs {
-            for (v, side) in r.flange_onset_m.iter().zip(["left", "right"]) {
+            let Some(fc) = r.flange_contact else { continue };
+            for (v, side) in [(fc.left_onset_m, "left"), (fc.right_onset_m, "right")] {
                 if let Some(v) = v
                     && !lines.iter().any(|(y, _)| *y == v * 1e3)
                 {
@@ -308,7 +305,7 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
         "Car body: lateral position (world y)",
         "lateral position (mm)",
         1e3,
-        |r| owned(&mut r.ending_with("carbody_y_m")),
+        |r| r.columns_where(|h| h.ends_with("carbody_y_m")),
     ));
     out.extend(chart_of(
         runs,
@@ -316,7 +313,7 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
         "Car body: lateral acceleration",
         "lateral acceleration (m/s²)",
         1.0,
-        |r| owned(&mut r.ending_with("carbody_ay_m_s2")),
+        |r| r.columns_where(|h| h.ends_with("carbody_ay_m_s2")),
     ));
     out.extend(chart_of(
         runs,
@@ -324,11 +321,7 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
         "Last wheelset: lateral wheel forces Y (world y, left positive)",
         "Y (kN)",
         1e-3,
-        |r| {
-            last_ws(r, &|n| {
-                vec![format!("ws{n}_left_y_n"), format!("ws{n}_right_y_n")]
-            })
-        },
+        |r| r.last_wheelset_columns(&["_left_y_n", "_right_y_n"]),
     ));
     out.extend(chart_of(
         runs,
@@ -336,11 +329,7 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
         "Last wheelset: vertical wheel forces Q",
         "Q (kN)",
         1e-3,
-        |r| {
-            last_ws(r, &|n| {
-                vec![format!("ws{n}_left_q_n"), format!("ws{n}_right_q_n")]
-            })
-        },
+        |r| r.last_wheelset_columns(&["_left_q_n", "_right_q_n"]),
     ));
     if let Some(mut c) = chart_of(
         runs,
@@ -348,7 +337,7 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
         "Derailment ratio: largest |Y|/Q over the wheels",
         "Y/Q",
         1.0,
-        |r| owned(&mut r.starting_with("max_y_over_q")),
+        |r| r.columns_where(|h| h == "max_y_over_q"),
     ) {
         c.options.hlines = vec![(Y_OVER_Q_LIMIT, "limit 0.8 (EN 14363)".into())];
         c.options.y_from_zero = true;
@@ -385,7 +374,7 @@ pub fn charts(runs: &[Run], extra_columns: &[String]) -> Vec<Chart> {
         ),
     ] {
         out.extend(chart_of(runs, stem, title, y_label, scale, |r| {
-            owned(&mut r.starting_with(prefix))
+            r.columns_where(|h| h.starts_with(prefix))
         }));
     }
     out.extend(chart_of(
@@ -501,7 +490,10 @@ mod tests {
             label: label.into(),
             header: header.iter().map(|s| s.to_string()).collect(),
             columns,
-            flange_onset_m: [Some(0.006), Some(-0.006)],
+            flange_contact: Some(FlangeContact {
+                left_onset_m: Some(0.006),
+                right_onset_m: Some(-0.006),
+            }),
         }
     }
 
