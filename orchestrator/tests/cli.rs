@@ -162,13 +162,17 @@ fn plot_on_bad_input_names_the_problem_and_exits_2() {
         "{err}"
     );
 
-    let bad = dir.path().join("bad");
-    std::fs::create_dir(&bad).unwrap();
-    std::fs::write(
-        bad.join("timeseries.csv"),
+    // A run directory holding only `timeseries.csv` with `csv`.
+    let run_dir = |name: &str, csv: &str| {
+        let d = dir.path().join(name);
+        std::fs::create_dir(&d).unwrap();
+        std::fs::write(d.join("timeseries.csv"), csv).unwrap();
+        d
+    };
+    let bad = run_dir(
+        "bad",
         "t,x1,iterations,residual\n0.0,1.0,1,0.0\n0.1,oops,2,0.0\n",
-    )
-    .unwrap();
+    );
     let (code, err) = plot(&[bad.to_str().unwrap()]);
     assert_eq!(code, 2, "{err}");
     assert!(
@@ -176,13 +180,10 @@ fn plot_on_bad_input_names_the_problem_and_exits_2() {
         "{err}"
     );
 
-    let good = dir.path().join("good");
-    std::fs::create_dir(&good).unwrap();
-    std::fs::write(
-        good.join("timeseries.csv"),
+    let good = run_dir(
+        "good",
         "t,x1,x2,iterations,residual\n0.0,1.0,0.0,1,0.0\n0.1,0.5,0.2,2,0.0\n",
-    )
-    .unwrap();
+    );
     let g = good.to_str().unwrap();
     let (code, err) = plot(&[g, "--column", "nope"]);
     assert_eq!(code, 2, "{err}");
