@@ -43,6 +43,20 @@ struct RunArgs {
     /// Zenoh endpoint to listen on (repeatable; overrides the case's), e.g. tcp/0.0.0.0:7447 for external nodes.
     #[arg(long)]
     listen: Vec<String>,
+    /// Connect to this zenoh router instead of listening (repeatable; overrides the case's
+    /// placement.connect), e.g. one served by `railbridge router`; nodes are told to connect there.
+    #[arg(long)]
+    connect: Vec<String>,
+    /// TLS (for tls/ endpoints): the CA certificate, PEM; with --tls-cert and --tls-key
+    /// (overrides the case's [placement.tls]).
+    #[arg(long, value_name = "FILE", requires_all = ["tls_cert", "tls_key"])]
+    tls_ca: Option<PathBuf>,
+    /// TLS: the orchestrator's certificate, PEM, signed by the CA.
+    #[arg(long, value_name = "FILE", requires_all = ["tls_ca", "tls_key"])]
+    tls_cert: Option<PathBuf>,
+    /// TLS: the orchestrator's private key, PEM.
+    #[arg(long, value_name = "FILE", requires_all = ["tls_ca", "tls_cert"])]
+    tls_key: Option<PathBuf>,
     /// Write every node's exchanges (requests and replies) into DIR/<node>.exchanges, for replay.
     #[arg(long, value_name = "DIR")]
     record: Option<PathBuf>,
@@ -88,6 +102,8 @@ enum Command {
     Validate(ValidateArgs),
     /// Serve one node of a run by hand (e.g. on another machine), for `--placement external`.
     Node(railbridge::tools::node::Args),
+    /// Serve a zenoh router, for nodes and an orchestrator that reach each other only through it.
+    Router(railbridge::tools::router::Args),
     /// Benchmarks that print figures (`railbridge bench link`).
     Bench(railbridge::tools::bench::Args),
     // Conformance takes its help text from its `Args`.
@@ -120,6 +136,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => railbridge::validate::validate(&a.case, a.deep)
             .map(|what| println!("{}: valid ({what})", a.case.display())),
         Command::Node(a) => railbridge::tools::node::run(a),
+        Command::Router(a) => railbridge::tools::router::run(a),
         Command::Bench(a) => railbridge::tools::bench::run_bench(a),
         Command::Conformance(a) => railbridge::tools::conformance::run(a),
         Command::Sweep(a) => railbridge::tools::sweep::run(a),
@@ -154,6 +171,12 @@ fn run(a: RunArgs) -> anyhow::Result<()> {
         } else {
             Some(a.listen)
         },
+        connect: if a.connect.is_empty() {
+            None
+        } else {
+            Some(a.connect)
+        },
+        tls: railbridge_schemas::link::tls_files(&a.tls_ca, &a.tls_cert, &a.tls_key),
         progress: true,
         record: a.record,
         external: a.external,

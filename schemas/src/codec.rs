@@ -168,10 +168,10 @@ mod tests {
     #[test]
     fn wire_layout_matches_wire_md() {
         assert_eq!(
-            SCHEMA_VERSION, 2,
-            "WIRE.md's byte examples are of schema version 2"
+            SCHEMA_VERSION, 3,
+            "WIRE.md's byte examples are of schema version 3"
         );
-        // Handshake request: version 2, step 0, iteration 0, time 0.0, Command::Handshake = 0,
+        // Handshake request: version 3, step 0, iteration 0, time 0.0, Command::Handshake = 0,
         // run id "r", node id "n".
         let req = Request {
             step: 0,
@@ -184,14 +184,14 @@ mod tests {
         };
         assert_eq!(
             encode(&req),
-            vec![2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, b'r', 1, b'n']
+            vec![3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, b'r', 1, b'n']
         );
-        // Outputs reply: version 2, Reply::Outputs = 2, one port "x" with [1.0], one monitor 2.0.
+        // Outputs reply: version 3, Reply::Outputs = 2, one port "x" with [1.0], one monitor 2.0.
         let rep = Reply::Outputs(Outputs {
             outputs: vec![Port::new("x", vec![1.0])],
             monitors: vec![2.0],
         });
-        let mut want = vec![2, 2, 1, 1, b'x', 1];
+        let mut want = vec![3, 2, 1, 1, b'x', 1];
         want.extend_from_slice(&1.0f64.to_le_bytes());
         want.push(1);
         want.extend_from_slice(&2.0f64.to_le_bytes());

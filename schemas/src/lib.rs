@@ -23,6 +23,8 @@
 //!   the caller passes in);
 //! - [`railway`]: the railway ports' record layouts and
 //!   [`railway::monitor`], the monitor names of the railway nodes;
+//! - [`auth`] (feature `link`): the run secret and the HMAC trailers that bind
+//!   every request and reply to its run and its node instance;
 //! - [`link`] (feature `link`): serving a node over zenoh, the node command
 //!   line, and the orchestrator's client side.
 //!
@@ -31,6 +33,8 @@
 
 #![deny(missing_docs)]
 
+#[cfg(feature = "link")]
+pub mod auth;
 pub mod codec;
 pub mod files;
 pub mod harness;
@@ -50,4 +54,5 @@ pub mod railway;
 /// Version of the wire protocol. Every message starts with it; a peer that
 /// speaks another version is refused at the handshake with both numbers in the
 /// error. Bump it on any change to a message layout (see `WIRE.md`).
-pub const SCHEMA_VERSION: u32 = 2;
+/// Version 3 added the authentication trailers of [`auth`] (WIRE.md §3a).
+pub const SCHEMA_VERSION: u32 = 3;

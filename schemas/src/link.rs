@@ -7,6 +7,7 @@
 //! request is a zenoh query with [`CongestionControl::Block`] (replies inherit
 //! the query's QoS), so nothing is dropped under load.
 
+use crate::auth::{self, Instance, RunSecret};
 use crate::codec::{self, CodecError};
 use crate::host::{Endpoint, Host};
 use crate::ids::{NodeId, RunId};
@@ -58,19 +59,47 @@ pub enum LinkError {
     /// The orchestrator of the run went away while this node was serving.
     #[error("the orchestrator of run {0} went away")]
     OrchestratorGone(RunId),
+    /// Another process serves this node id in the run: this one was refused.
+    #[error(
+        "refused: another node serves as `{node}` in run {run} (a second node with an existing id)"
+    )]
+    Refused {
+        /// The node id.
+        node: NodeId,
+        /// The run.
+        run: RunId,
+    },
 }
 
 fn z<E: std::fmt::Display>(e: E) -> LinkError {
     LinkError::Zenoh(e.to_string())
 }
 
-/// Where a session listens and what it connects to (zenoh endpoints such as `tcp/127.0.0.1:0`).
+/// The files of zenoh's TLS transport with mutual authentication: the
+/// certificate authority that every peer's certificate must chain to, and
+/// this process's own certificate and private key (PEM files).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TlsFiles {
+    /// The CA certificate (PEM) that signs every certificate of the run.
+    pub ca_file: std::path::PathBuf,
+    /// This process's certificate (PEM), signed by the CA.
+    pub cert_file: std::path::PathBuf,
+    /// This process's private key (PEM, PKCS#8 or RSA).
+    pub key_file: std::path::PathBuf,
+}
+
+/// Where a session listens and what it connects to (zenoh endpoints such as
+/// `tcp/127.0.0.1:0` or `tls/192.0.2.10:7447`), and its TLS files.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct LinkConfig {
     /// Endpoints to listen on.
     pub listen: Vec<String>,
     /// Endpoints to connect to.
     pub connect: Vec<String>,
+    /// TLS files for `tls/` endpoints (mutual authentication: both sides
+    /// present a certificate of the same CA).
+    pub tls: Option<TlsFiles>,
 }
 
 impl LinkConfig {
@@ -78,31 +107,75 @@ impl LinkConfig {
     pub fn loopback_listener() -> Self {
         Self {
             listen: vec!["tcp/127.0.0.1:0".into()],
-            connect: vec![],
+            ..Self::default()
         }
     }
     /// Connect to these endpoints, listen nowhere: a node's default.
     pub fn connect_to(endpoints: Vec<String>) -> Self {
         Self {
-            listen: vec![],
             connect: endpoints,
+            ..Self::default()
         }
     }
 }
 
+/// A JSON string literal (zenoh's configuration is JSON5).
+fn json_string(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
 /// Opens a zenoh session: explicit endpoints, no multicast or gossip scouting;
-/// a router when it listens (the orchestrator), a client otherwise (a node).
+/// a router when it listens (the orchestrator, `railbridge router`), a client
+/// otherwise (a node, or an orchestrator that connects to a router).
 pub fn open_session(cfg: &LinkConfig) -> Result<Session, LinkError> {
-    // The orchestrator (it listens) is the hub of a star: a router. Nodes (they
-    // only connect) are clients of it: no routing, no scouting, no gossip.
     let mode = if cfg.listen.is_empty() {
         "client"
     } else {
         "router"
     };
     let list = |v: &[String]| {
-        let items: Vec<String> = v.iter().map(|e| format!("{e:?}")).collect();
+        let items: Vec<String> = v.iter().map(|e| json_string(e)).collect();
         format!("[{}]", items.join(","))
+    };
+    let tls = match &cfg.tls {
+        None => String::new(),
+        Some(t) => {
+            for (what, path) in [
+                ("CA certificate", &t.ca_file),
+                ("certificate", &t.cert_file),
+                ("private key", &t.key_file),
+            ] {
+                if !path.is_file() {
+                    return Err(LinkError::Zenoh(format!(
+                        "TLS {what} {} is not a readable file",
+                        path.display()
+                    )));
+                }
+            }
+            let p = |p: &std::path::Path| json_string(&p.display().to_string());
+            format!(
+                r#"transport: {{ link: {{ tls: {{
+                    root_ca_certificate: {ca},
+                    listen_certificate: {cert}, listen_private_key: {key},
+                    connect_certificate: {cert}, connect_private_key: {key},
+                    enable_mtls: true,
+                }} }} }},"#,
+                ca = p(&t.ca_file),
+                cert = p(&t.cert_file),
+                key = p(&t.key_file),
+            )
+        }
     };
     let json = format!(
         r#"{{
@@ -110,6 +183,7 @@ pub fn open_session(cfg: &LinkConfig) -> Result<Session, LinkError> {
             listen: {{ endpoints: {listen} }},
             connect: {{ endpoints: {connect}, timeout_ms: 10000, exit_on_failure: true }},
             scouting: {{ multicast: {{ enabled: false }}, gossip: {{ enabled: false }} }},
+            {tls}
         }}"#,
         listen = list(&cfg.listen),
         connect = list(&cfg.connect),
@@ -174,9 +248,67 @@ impl Default for ServeOptions {
     }
 }
 
+/// What a serving node knows of its run: the run, its own id and instance,
+/// the run secret, and the last request sequence it accepted (WIRE.md §3a).
+struct Guard {
+    run: RunId,
+    node: NodeId,
+    secret: RunSecret,
+    instance: Instance,
+    last_sequence: Option<u64>,
+}
+
+/// What to do with one query.
+enum Verdict {
+    /// Not from this run's orchestrator (or a replay): no reply; logged at debug level.
+    Ignore(&'static str),
+    /// The request is for another instance of this node id: this process was
+    /// refused (a second node with an existing id).
+    Refused,
+    /// Serve it: the body and the tag the reply must cover.
+    Serve(Vec<u8>, auth::Tag),
+}
+
+impl Guard {
+    fn new(run: &RunId, node: &NodeId, secret: &RunSecret) -> Self {
+        Self {
+            run: run.clone(),
+            node: node.clone(),
+            secret: secret.clone(),
+            instance: Instance::fresh(),
+            last_sequence: None,
+        }
+    }
+
+    fn judge(&mut self, payload: &[u8]) -> Verdict {
+        let Some(opened) = auth::open_request(&self.secret, &self.run, &self.node, payload) else {
+            return Verdict::Ignore("its authentication tag does not hold");
+        };
+        if self
+            .last_sequence
+            .is_some_and(|last| opened.sequence <= last)
+        {
+            return Verdict::Ignore("it is a replay (its sequence number is not new)");
+        }
+        if !opened.instance.is_unbound() && opened.instance != self.instance {
+            return Verdict::Refused;
+        }
+        self.last_sequence = Some(opened.sequence);
+        Verdict::Serve(opened.body.to_vec(), opened.tag)
+    }
+
+    fn refused(&self) -> LinkError {
+        LinkError::Refused {
+            node: self.node.clone(),
+            run: self.run.clone(),
+        }
+    }
+}
+
 /// Serves `endpoint` (a [`Host`] of a participant) as its node of run `run`
 /// until a `Shutdown` request, the orchestrator's disappearance, or the idle
-/// timeout.
+/// timeout. Only requests sealed with `secret` by the run's orchestrator are
+/// answered (WIRE.md §3a); anything else is ignored and logged at debug level.
 ///
 /// Declares the node's queryable and then its liveliness token (so that the
 /// token's appearance means the node is ready), watches the orchestrator's token,
@@ -184,17 +316,18 @@ impl Default for ServeOptions {
 pub fn serve<E: Endpoint>(
     session: &Session,
     run: &RunId,
+    secret: &RunSecret,
     mut endpoint: E,
     options: &ServeOptions,
 ) -> Result<(), LinkError> {
     let node = endpoint.node_id().clone();
-    let node = &node;
+    let mut guard = Guard::new(run, &node, secret);
     let host = &mut endpoint;
     let queryable = session
-        .declare_queryable(keys::node_rpc(run, node))
+        .declare_queryable(keys::node_rpc(run, &node))
         .wait()
         .map_err(z)?;
-    let presence = NodePresence::announce(session, run, node)?;
+    let presence = NodePresence::announce(session, run, &node, &guard.instance)?;
     let mut last_request = Instant::now();
     loop {
         let polled = spin_poll(options.spin_wait, || queryable.try_recv().ok().flatten());
@@ -209,9 +342,10 @@ pub fn serve<E: Endpoint>(
             }
             Err(e) => return Err(z(e)),
         };
-        last_request = Instant::now();
-        if answer(host, node, &query)? {
-            return Ok(());
+        match answer(host, &mut guard, &query)? {
+            Answered::Ignored => presence.check(run, last_request, options)?,
+            Answered::Served => last_request = Instant::now(),
+            Answered::ShutDown => return Ok(()),
         }
     }
 }
@@ -226,24 +360,30 @@ pub fn serve<E: Endpoint>(
 pub fn serve_in_callback<E: Endpoint + 'static>(
     session: &Session,
     run: &RunId,
+    secret: &RunSecret,
     endpoint: E,
     options: &ServeOptions,
 ) -> Result<(), LinkError> {
     use std::sync::mpsc;
-    let node = &endpoint.node_id().clone();
+    let node = endpoint.node_id().clone();
+    let guard = Guard::new(run, &node, secret);
+    let instance = guard.instance;
     let (events, outcome) = mpsc::channel::<Result<(), LinkError>>();
     let last_request = Arc::new(Mutex::new(Instant::now()));
     // zenoh may call the callback from any of its threads: the host is locked.
-    let host = Mutex::new(endpoint);
-    let (last, node_name) = (last_request.clone(), node.clone());
+    let host = Mutex::new((endpoint, guard));
+    let last = last_request.clone();
     let _queryable = session
-        .declare_queryable(keys::node_rpc(run, node))
+        .declare_queryable(keys::node_rpc(run, &node))
         .callback(move |query| {
-            *last.lock().unwrap_or_else(|p| p.into_inner()) = Instant::now();
-            let mut host = host.lock().unwrap_or_else(|p| p.into_inner());
-            match answer(&mut *host, &node_name, &query) {
-                Ok(false) => {}
-                Ok(true) => {
+            let mut locked = host.lock().unwrap_or_else(|p| p.into_inner());
+            let (host, guard) = &mut *locked;
+            match answer(host, guard, &query) {
+                Ok(Answered::Ignored) => {}
+                Ok(Answered::Served) => {
+                    *last.lock().unwrap_or_else(|p| p.into_inner()) = Instant::now();
+                }
+                Ok(Answered::ShutDown) => {
                     let _ = events.send(Ok(()));
                 }
                 Err(e) => {
@@ -253,7 +393,7 @@ pub fn serve_in_callback<E: Endpoint + 'static>(
         })
         .wait()
         .map_err(z)?;
-    let presence = NodePresence::announce(session, run, node)?;
+    let presence = NodePresence::announce(session, run, &node, &instance)?;
     loop {
         match outcome.recv_timeout(Duration::from_millis(100)) {
             Ok(result) => return result,
@@ -265,24 +405,47 @@ pub fn serve_in_callback<E: Endpoint + 'static>(
     }
 }
 
-/// Serves one query: decodes the request, lets `host` handle it and replies.
-/// `Ok(true)` once the node has shut down; an undecodable request is answered
-/// with a failure and then returned as the error.
+/// What [`answer`] did with a query.
+enum Answered {
+    /// Not from the run's orchestrator: nothing was sent back.
+    Ignored,
+    /// Answered.
+    Served,
+    /// Answered a `Shutdown`: the node is done.
+    ShutDown,
+}
+
+/// Serves one query: checks that the run's orchestrator sent it, decodes the
+/// request, lets `host` handle it and replies (sealed). A request from the
+/// orchestrator that cannot be decoded is answered with a failure and then
+/// returned as the error; one for another instance of this node id ends the
+/// node with [`LinkError::Refused`].
 fn answer<E: Endpoint>(
     host: &mut E,
-    node: &NodeId,
+    guard: &mut Guard,
     query: &zenoh::query::Query,
-) -> Result<bool, LinkError> {
-    let bytes = query
+) -> Result<Answered, LinkError> {
+    let payload = query
         .payload()
         .map(|p| p.to_bytes().into_owned())
         .unwrap_or_default();
-    let (reply, fatal) = match codec::decode::<Request>(&bytes) {
+    let (body, tag) = match guard.judge(&payload) {
+        Verdict::Serve(body, tag) => (body, tag),
+        Verdict::Ignore(why) => {
+            tracing::debug!(
+                node = %guard.node, run = %guard.run, key = %query.key_expr(), len = payload.len(),
+                "ignored a query that is not from this run's orchestrator: {why}"
+            );
+            return Ok(Answered::Ignored);
+        }
+        Verdict::Refused => return Err(guard.refused()),
+    };
+    let (reply, fatal) = match codec::decode::<Request>(&body) {
         Ok(request) => (host.handle(&request), None),
         Err(e) => {
             let reply = crate::host::failure(
                 host.run_id(),
-                node,
+                &guard.node,
                 0,
                 0.0,
                 format!("cannot decode the request: {e}"),
@@ -290,17 +453,23 @@ fn answer<E: Endpoint>(
             (reply, Some(e))
         }
     };
+    let mut bytes = codec::encode(&reply);
+    auth::seal_reply(&guard.secret, &tag, &guard.instance, &mut bytes);
     query
-        .reply(query.key_expr().clone(), codec::encode(&reply))
+        .reply(query.key_expr().clone(), bytes)
         .wait()
         .map_err(z)?;
     if let Some(source) = fatal {
         return Err(LinkError::Codec {
-            context: format!("node `{node}` receiving a request"),
+            context: format!("node `{}` receiving a request", guard.node),
             source,
         });
     }
-    Ok(host.is_shut_down())
+    Ok(if host.is_shut_down() {
+        Answered::ShutDown
+    } else {
+        Answered::Served
+    })
 }
 
 /// A serving node's liveliness: its own token, and a watch on the
@@ -314,7 +483,12 @@ struct NodePresence {
 }
 
 impl NodePresence {
-    fn announce(session: &Session, run: &RunId, node: &NodeId) -> Result<Self, LinkError> {
+    fn announce(
+        session: &Session,
+        run: &RunId,
+        node: &NodeId,
+        instance: &Instance,
+    ) -> Result<Self, LinkError> {
         let orchestrator = Arc::new(Mutex::new((false, false)));
         let watch = orchestrator.clone();
         let _watch = session
@@ -332,7 +506,7 @@ impl NodePresence {
             .map_err(z)?;
         let _token = session
             .liveliness()
-            .declare_token(keys::node_alive(run, node))
+            .declare_token(keys::node_alive(run, node, &instance.to_hex()))
             .wait()
             .map_err(z)?;
         Ok(Self {
@@ -363,16 +537,31 @@ impl NodePresence {
     }
 }
 
-/// Liveliness of the nodes of a run, as seen by the orchestrator.
+/// Liveliness of the nodes of a run, as seen by the orchestrator: the alive
+/// instances of each node id, the instances whose token vanished, and the
+/// instance each node is bound to (the one that answered its handshake).
 #[derive(Debug, Default)]
 struct Presence {
-    alive: BTreeSet<NodeId>,
-    lost: BTreeSet<NodeId>,
+    alive: std::collections::BTreeMap<NodeId, BTreeSet<Instance>>,
+    lost: BTreeSet<(NodeId, Instance)>,
+    bound: std::collections::BTreeMap<NodeId, Instance>,
+}
+
+impl Presence {
+    /// Whether `node` has an instance alive (its bound one, once bound).
+    fn is_up(&self, node: &NodeId) -> bool {
+        let alive = self.alive.get(node);
+        match self.bound.get(node) {
+            Some(b) => alive.is_some_and(|a| a.contains(b)),
+            None => alive.is_some_and(|a| !a.is_empty()),
+        }
+    }
 }
 
 /// The command line of a node: `--run-id RUN --node-id NODE --connect
-/// ENDPOINT [--connect …] [--idle-timeout-s S] [--spin-wait-us US]`. One
-/// definition for `railbridge node KIND …` and the thin node binaries.
+/// ENDPOINT [--connect …] --run-secret HEX [--tls-ca F --tls-cert F --tls-key F]
+/// [--idle-timeout-s S] [--spin-wait-us US]`. One definition for
+/// `railbridge node KIND …` and the thin node binaries.
 #[derive(Debug, Clone, PartialEq, clap::Args)]
 pub struct NodeArgs {
     /// The run to join (the orchestrator prints it).
@@ -381,9 +570,22 @@ pub struct NodeArgs {
     /// This node's id within the run.
     #[arg(long)]
     pub node_id: NodeId,
-    /// Zenoh endpoint of the orchestrator, e.g. tcp/192.0.2.10:7447 (repeatable).
+    /// Zenoh endpoint of the orchestrator, e.g. tcp/192.0.2.10:7447 or tls/192.0.2.10:7447 (repeatable).
     #[arg(long = "connect", required = true)]
     pub connect: Vec<String>,
+    /// The run's secret, 64 hex digits (the orchestrator prints it; spawned nodes get it in
+    /// the environment). Requests not sealed with it are ignored (WIRE.md §3a).
+    #[arg(long, env = auth::SECRET_ENV, hide_env_values = true, value_parser = run_secret)]
+    pub run_secret: RunSecret,
+    /// TLS: the CA certificate (PEM) of the run, for tls/ endpoints (with --tls-cert and --tls-key).
+    #[arg(long, value_name = "FILE", requires_all = ["tls_cert", "tls_key"])]
+    pub tls_ca: Option<std::path::PathBuf>,
+    /// TLS: this node's certificate (PEM), signed by the run's CA.
+    #[arg(long, value_name = "FILE", requires_all = ["tls_ca", "tls_key"])]
+    pub tls_cert: Option<std::path::PathBuf>,
+    /// TLS: this node's private key (PEM).
+    #[arg(long, value_name = "FILE", requires_all = ["tls_ca", "tls_cert"])]
+    pub tls_key: Option<std::path::PathBuf>,
     /// Give up after this many seconds without a request (0 < S ≤ 1e6).
     #[arg(long, default_value_t = DEFAULT_IDLE_TIMEOUT_S, value_parser = idle_timeout_seconds, allow_negative_numbers = true)]
     pub idle_timeout_s: f64,
@@ -394,6 +596,26 @@ pub struct NodeArgs {
 
 /// How long a node waits for a request before it gives up, by default, s.
 pub const DEFAULT_IDLE_TIMEOUT_S: f64 = 120.0;
+
+fn run_secret(text: &str) -> Result<RunSecret, String> {
+    RunSecret::from_hex(text).map_err(|e| format!("the run secret: {e}"))
+}
+
+/// The TLS files of `--tls-ca/--tls-cert/--tls-key` (all three or none; clap checks).
+pub fn tls_files(
+    ca: &Option<std::path::PathBuf>,
+    cert: &Option<std::path::PathBuf>,
+    key: &Option<std::path::PathBuf>,
+) -> Option<TlsFiles> {
+    match (ca, cert, key) {
+        (Some(ca), Some(cert), Some(key)) => Some(TlsFiles {
+            ca_file: ca.clone(),
+            cert_file: cert.clone(),
+            key_file: key.clone(),
+        }),
+        _ => None,
+    }
+}
 
 fn idle_timeout_seconds(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
@@ -415,14 +637,24 @@ impl NodeArgs {
     /// over. The error names the node and the run.
     pub fn serve<E: Endpoint>(&self, endpoint: E) -> Result<(), String> {
         let kind = endpoint.kind().to_string();
-        let session = open_session(&LinkConfig::connect_to(self.connect.clone())).map_err(|e| {
+        let config = LinkConfig {
+            tls: tls_files(&self.tls_ca, &self.tls_cert, &self.tls_key),
+            ..LinkConfig::connect_to(self.connect.clone())
+        };
+        let session = open_session(&config).map_err(|e| {
             format!(
                 "{kind} node `{}`: cannot connect to {:?}: {e}",
                 self.node_id, self.connect
             )
         })?;
-        serve(&session, &self.run_id, endpoint, &self.serve_options())
-            .map_err(|e| format!("{kind} node `{}` of run {}: {e}", self.node_id, self.run_id))
+        serve(
+            &session,
+            &self.run_id,
+            &self.run_secret,
+            endpoint,
+            &self.serve_options(),
+        )
+        .map_err(|e| format!("{kind} node `{}` of run {}: {e}", self.node_id, self.run_id))
     }
 }
 
@@ -470,12 +702,16 @@ pub fn node_main<P: Participant>() -> i32 {
 }
 
 /// The orchestrator's side of the link: its liveliness token, a watch on the
-/// nodes' tokens, and one querier per node.
+/// nodes' tokens, one querier per node, the run secret that seals every
+/// request, and the node instances the run is bound to (WIRE.md §3a).
 pub struct Orchestra {
     session: Session,
     run: RunId,
+    secret: RunSecret,
     presence: Arc<Mutex<Presence>>,
     queriers: Mutex<std::collections::BTreeMap<NodeId, zenoh::query::Querier<'static>>>,
+    /// The sequence number of the last request sent (strictly increasing).
+    sequence: std::sync::atomic::AtomicU64,
     spin_wait: Duration,
     _watch: zenoh::pubsub::Subscriber<()>,
     _token: zenoh::liveliness::LivelinessToken,
@@ -484,12 +720,17 @@ pub struct Orchestra {
 /// A request in flight to one node.
 pub struct Pending {
     node: NodeId,
+    /// The tag of the request, which its reply must cover.
+    tag: auth::Tag,
+    /// The instance the request is for ([`Instance::UNBOUND`]: the first to answer is bound).
+    instance: Instance,
     replies: zenoh::handlers::FifoChannelHandler<zenoh::query::Reply>,
 }
 
 impl Orchestra {
-    /// Declares the orchestrator of run `run` on `session`.
-    pub fn new(session: Session, run: RunId) -> Result<Self, LinkError> {
+    /// Declares the orchestrator of run `run` on `session`; its requests are
+    /// sealed with `secret`.
+    pub fn new(session: Session, run: RunId, secret: RunSecret) -> Result<Self, LinkError> {
         let presence = Arc::new(Mutex::new(Presence::default()));
         let p = presence.clone();
         let run_for_cb = run.clone();
@@ -498,17 +739,32 @@ impl Orchestra {
             .declare_subscriber(keys::all_nodes_alive(&run))
             .history(true)
             .callback(move |sample| {
-                if let Some(node) = keys::node_of_alive_key(&run_for_cb, sample.key_expr().as_str())
-                {
-                    let mut p = p.lock().unwrap_or_else(|e| e.into_inner());
-                    match sample.kind() {
-                        SampleKind::Put => {
-                            p.alive.insert(node);
+                let key = sample.key_expr().as_str();
+                let Some((node, text)) = keys::node_of_alive_key(&run_for_cb, key) else {
+                    return;
+                };
+                let Ok(instance) = Instance::from_hex(text) else {
+                    tracing::debug!(key, "ignored a liveliness token that names no instance");
+                    return;
+                };
+                let mut p = p.lock().unwrap_or_else(|e| e.into_inner());
+                match sample.kind() {
+                    SampleKind::Put => {
+                        if p.bound.get(&node).is_some_and(|b| *b != instance) {
+                            tracing::warn!(
+                                "run {run_for_cb}: refused a second node `{node}` (instance {}): \
+                                 the run goes on with the first",
+                                instance.to_hex()
+                            );
                         }
-                        SampleKind::Delete => {
-                            p.alive.remove(&node);
-                            p.lost.insert(node);
+                        p.alive.entry(node.clone()).or_default().insert(instance);
+                        p.lost.remove(&(node, instance));
+                    }
+                    SampleKind::Delete => {
+                        if let Some(a) = p.alive.get_mut(&node) {
+                            a.remove(&instance);
                         }
+                        p.lost.insert((node, instance));
                     }
                 }
             })
@@ -522,8 +778,10 @@ impl Orchestra {
         Ok(Self {
             session,
             run,
+            secret,
             presence,
             queriers: Mutex::new(std::collections::BTreeMap::new()),
+            sequence: std::sync::atomic::AtomicU64::new(0),
             spin_wait: DEFAULT_SPIN_WAIT,
             _watch: watch,
             _token: token,
@@ -540,13 +798,67 @@ impl Orchestra {
         &self.run
     }
 
-    /// Whether `node` has been seen alive and then lost.
+    /// The run secret (for the nodes this orchestrator places itself).
+    pub fn secret(&self) -> &RunSecret {
+        &self.secret
+    }
+
+    fn presence(&self) -> std::sync::MutexGuard<'_, Presence> {
+        self.presence.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Whether `node` has been seen alive and then lost: once bound, its bound
+    /// instance's token vanished (and a look-up confirms it is not there: a
+    /// stranger's token of the same key that comes and goes changes nothing);
+    /// before, every instance seen is gone.
     pub fn is_lost(&self, node: &NodeId) -> bool {
-        self.presence
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .lost
-            .contains(node)
+        let (bound, lost) = {
+            let p = self.presence();
+            match p.bound.get(node) {
+                Some(b) => (Some(*b), p.lost.contains(&(node.clone(), *b))),
+                None => (
+                    None,
+                    !p.is_up(node) && p.lost.iter().any(|(n, _)| n == node),
+                ),
+            }
+        };
+        match (bound, lost) {
+            (Some(b), true) if self.token_exists(node, &b) => {
+                self.presence().lost.remove(&(node.clone(), b));
+                false
+            }
+            (_, lost) => lost,
+        }
+    }
+
+    /// Asks zenoh whether the liveliness token of `node`'s `instance` exists.
+    fn token_exists(&self, node: &NodeId, instance: &Instance) -> bool {
+        let key = keys::node_alive(&self.run, node, &instance.to_hex());
+        match self
+            .session
+            .liveliness()
+            .get(&key)
+            .timeout(Duration::from_millis(500))
+            .wait()
+        {
+            Ok(replies) => {
+                let deadline = Instant::now() + Duration::from_millis(600);
+                while let Ok(Some(r)) =
+                    replies.recv_timeout(deadline.saturating_duration_since(Instant::now()))
+                {
+                    if r.result().is_ok() {
+                        return true;
+                    }
+                }
+                false
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// The instance `node` is bound to, once it answered its first request.
+    pub fn bound_instance(&self, node: &NodeId) -> Option<Instance> {
+        self.presence().bound.get(node).copied()
     }
 
     /// Waits until every node of `nodes` is alive, calling `watchdog` between
@@ -560,12 +872,8 @@ impl Orchestra {
         let start = Instant::now();
         loop {
             let missing: Vec<NodeId> = {
-                let p = self.presence.lock().unwrap_or_else(|e| e.into_inner());
-                nodes
-                    .iter()
-                    .filter(|n| !p.alive.contains(*n))
-                    .cloned()
-                    .collect()
+                let p = self.presence();
+                nodes.iter().filter(|n| !p.is_up(n)).cloned().collect()
             };
             let Some(first) = missing.first() else {
                 return Ok(());
@@ -587,10 +895,15 @@ impl Orchestra {
         self.spin_wait = window;
     }
 
-    /// Sends `request` to `node` without waiting for the reply.
+    /// Sends `request` to `node` without waiting for the reply, sealed with
+    /// the run secret for the node's bound instance (or for any, before it is
+    /// bound).
     ///
     /// Uses one declared querier per node (declared at its first request), so
     /// the key expression is resolved once, not at every coupling iteration.
+    /// The query goes to every queryable on the node's key: a stranger's
+    /// queryable there cannot take the request away from the node, and its
+    /// replies are ignored.
     pub fn send(&self, node: &NodeId, request: &Request) -> Result<Pending, LinkError> {
         let mut queriers = self.queriers.lock().unwrap_or_else(|e| e.into_inner());
         if !queriers.contains_key(node) {
@@ -599,28 +912,96 @@ impl Orchestra {
                 .declare_querier(keys::node_rpc(&self.run, node))
                 .congestion_control(CongestionControl::Block)
                 .express(true)
-                .target(QueryTarget::BestMatching)
+                .target(QueryTarget::All)
                 .consolidation(ConsolidationMode::None)
                 .timeout(Duration::from_secs(3600))
                 .wait()
                 .map_err(z)?;
             queriers.insert(node.clone(), querier);
         }
-        let replies = queriers[node]
-            .get()
-            .payload(codec::encode(request))
-            .wait()
-            .map_err(z)?;
+        let instance = self.bound_instance(node).unwrap_or(Instance::UNBOUND);
+        let sequence = self
+            .sequence
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+            + 1;
+        let mut payload = codec::encode(request);
+        let tag = auth::seal_request(
+            &self.secret,
+            &self.run,
+            node,
+            sequence,
+            &instance,
+            &mut payload,
+        );
+        let replies = queriers[node].get().payload(payload).wait().map_err(z)?;
         Ok(Pending {
             node: node.clone(),
+            tag,
+            instance,
             replies,
         })
+    }
+
+    /// The reply of `pending` in `reply`, if it is the node's: sealed with the
+    /// run secret for this very request, by the node's bound instance (binding
+    /// the node to the instance that answered, when it was not bound yet).
+    /// Anything else is ignored (logged at debug level).
+    fn accept(
+        &self,
+        pending: &Pending,
+        reply: zenoh::query::Reply,
+    ) -> Option<Result<Reply, LinkError>> {
+        let node = &pending.node;
+        let Ok(sample) = reply.into_result() else {
+            tracing::debug!(%node, "ignored an error reply to a request of node `{node}`");
+            return None;
+        };
+        let payload = sample.payload().to_bytes();
+        let Some((body, instance)) = auth::open_reply(&self.secret, &pending.tag, &payload) else {
+            tracing::debug!(%node, len = payload.len(), "ignored a reply that is not the node's (its tag does not hold)");
+            return None;
+        };
+        if pending.instance.is_unbound() {
+            let mut p = self.presence();
+            let bound = *p.bound.entry(node.clone()).or_insert(instance);
+            if bound != instance {
+                tracing::warn!(
+                    "run {}: refused a second node `{node}` (instance {}): the run goes on with the first",
+                    self.run,
+                    instance.to_hex()
+                );
+                return None;
+            }
+            let others: Vec<String> = p
+                .alive
+                .get(node)
+                .into_iter()
+                .flatten()
+                .filter(|i| **i != instance)
+                .map(|i| i.to_hex())
+                .collect();
+            for other in others {
+                tracing::warn!(
+                    "run {}: refused a second node `{node}` (instance {other}): the run goes on with the first",
+                    self.run
+                );
+            }
+        } else if instance != pending.instance {
+            tracing::debug!(%node, "ignored a reply of another instance of node `{node}`");
+            return None;
+        }
+        Some(
+            codec::decode::<Reply>(body).map_err(|source| LinkError::Codec {
+                context: format!("reply of node `{node}`"),
+                source,
+            }),
+        )
     }
 
     /// Waits for the reply of a request sent with [`Orchestra::send`].
     ///
     /// Fails if the node's liveliness token vanishes, if `watchdog` fails, or
-    /// after `timeout`.
+    /// after `timeout`. Replies that are not the node's are skipped.
     pub fn receive(
         &self,
         pending: Pending,
@@ -628,23 +1009,21 @@ impl Orchestra {
         watchdog: &mut dyn FnMut() -> Result<(), LinkError>,
     ) -> Result<Reply, LinkError> {
         let start = Instant::now();
-        if let Some(reply) = spin_poll(self.spin_wait, || pending.replies.try_recv().ok().flatten())
-        {
-            let sample = reply.into_result().map_err(|e| LinkError::NodeLost {
-                node: pending.node.clone(),
-                reason: format!("it answered with a zenoh error: {e:?}"),
-            })?;
-            return decode_reply(&pending.node, &sample);
+        let polled = spin_poll(self.spin_wait, || {
+            let reply = pending.replies.try_recv().ok().flatten()?;
+            Some(self.accept(&pending, reply))
+        });
+        if let Some(Some(result)) = polled {
+            return result;
         }
         let mut slice = Duration::from_micros(200);
         loop {
             match pending.replies.recv_timeout(slice) {
                 Ok(Some(reply)) => {
-                    let sample = reply.into_result().map_err(|e| LinkError::NodeLost {
-                        node: pending.node.clone(),
-                        reason: format!("it answered with a zenoh error: {e:?}"),
-                    })?;
-                    return decode_reply(&pending.node, &sample);
+                    if let Some(result) = self.accept(&pending, reply) {
+                        return result;
+                    }
+                    continue;
                 }
                 Ok(None) => {}
                 Err(_) => {
@@ -656,10 +1035,10 @@ impl Orchestra {
             }
             if self.is_lost(&pending.node) {
                 // The reply may have been delivered just before the token vanished.
-                if let Ok(Some(reply)) = pending.replies.try_recv()
-                    && let Ok(sample) = reply.into_result()
-                {
-                    return decode_reply(&pending.node, &sample);
+                while let Ok(Some(reply)) = pending.replies.try_recv() {
+                    if let Some(result) = self.accept(&pending, reply) {
+                        return result;
+                    }
                 }
                 return Err(LinkError::NodeLost {
                     node: pending.node.clone(),
@@ -676,12 +1055,4 @@ impl Orchestra {
             slice = (slice * 2).min(Duration::from_millis(20));
         }
     }
-}
-
-/// Decodes the reply `sample` of node `node`.
-fn decode_reply(node: &NodeId, sample: &zenoh::sample::Sample) -> Result<Reply, LinkError> {
-    codec::decode::<Reply>(&sample.payload().to_bytes()).map_err(|source| LinkError::Codec {
-        context: format!("reply of node `{node}`"),
-        source,
-    })
 }

@@ -123,6 +123,9 @@ pub struct StepReport {
     pub converged: bool,
     /// Monitored values of every node, in node order.
     pub monitors: Vec<f64>,
+    /// Round trips of the step: exchanges with the nodes, each a set of
+    /// requests in flight together (one per stage and iteration).
+    pub round_trips: u32,
 }
 
 /// Where a node's input comes from.
@@ -155,6 +158,8 @@ pub struct Coupler {
     accelerator: Box<dyn Accelerator>,
     /// The converged step whose commit is still implicit.
     uncommitted: Option<(u64, f64)>,
+    /// Exchanges with the nodes since the last accepted step.
+    round_trips: u32,
 }
 
 impl Coupler {
@@ -260,6 +265,7 @@ impl Coupler {
             predictor: PredictorState::new(settings.predictor),
             accelerator,
             uncommitted: None,
+            round_trips: 0,
         })
     }
 
@@ -375,6 +381,7 @@ impl Coupler {
                 })
                 .collect();
             let replies = bus.exchange(&calls)?;
+            self.round_trips += 1;
             for (&(i, _), reply) in calls.iter().zip(replies) {
                 let out = self.expect_outputs(i, reply)?;
                 self.store(i, out);
@@ -454,6 +461,7 @@ impl Coupler {
             residual,
             converged,
             monitors: self.monitors.concat(),
+            round_trips: std::mem::take(&mut self.round_trips),
         })
     }
 

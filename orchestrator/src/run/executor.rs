@@ -51,6 +51,7 @@ pub fn execute(
                     iterations: r.iterations,
                     residual: r.residual,
                     converged: r.converged,
+                    round_trips: r.round_trips,
                 };
                 for o in observers.iter_mut() {
                     o.on_step(&row)?;

@@ -47,6 +47,11 @@ pub struct RunOptions {
     pub run_id: Option<RunId>,
     /// Endpoints to listen on, overriding the case's.
     pub listen: Option<Vec<String>>,
+    /// Endpoints of a router to connect to, overriding the case's (without
+    /// `listen`, the orchestrator then listens nowhere).
+    pub connect: Option<Vec<String>>,
+    /// TLS files, overriding the case's `[placement.tls]`.
+    pub tls: Option<railbridge_schemas::link::TlsFiles>,
     /// Show a progress bar (on a terminal only).
     pub progress: bool,
     /// Write every node's exchanges into this directory.
@@ -64,6 +69,8 @@ impl RunOptions {
             placement: None,
             run_id: None,
             listen: None,
+            connect: None,
+            tls: None,
             progress: false,
             record: None,
             external: Vec::new(),
@@ -193,6 +200,57 @@ fn external_nodes(
     Ok(out)
 }
 
+/// The case's `[placement]` with the command line's endpoints and TLS files
+/// in place of the case's, and the case's TLS files found relative to the
+/// case file and checked.
+fn placement_of(case: &Case, opts: &RunOptions) -> Result<placement::PlacementSection, InputError> {
+    let mut p = case.placement.clone();
+    if let Some(connect) = &opts.connect {
+        p.connect = connect.clone();
+        p.listen = Vec::new();
+    }
+    if let Some(listen) = &opts.listen {
+        p.listen = listen.clone();
+    }
+    let (file, prefix) = match &opts.tls {
+        Some(t) => {
+            p.tls = Some(t.clone());
+            (PathBuf::from("--tls-ca/--tls-cert/--tls-key"), "")
+        }
+        None => (opts.case_path.clone(), "placement.tls."),
+    };
+    if let Some(t) = &mut p.tls {
+        let base = opts.case_path.parent().unwrap_or(Path::new("."));
+        for (key, path) in [
+            ("ca_file", &mut t.ca_file),
+            ("cert_file", &mut t.cert_file),
+            ("key_file", &mut t.key_file),
+        ] {
+            if opts.tls.is_none() && path.is_relative() {
+                *path = base.join(&*path);
+            }
+            if !path.is_file() {
+                return Err(InputError::key(
+                    &file,
+                    &format!("{prefix}{key}"),
+                    format!(
+                        "expected a readable PEM file, {} is not one",
+                        path.display()
+                    ),
+                ));
+            }
+        }
+    }
+    if p.listen.is_empty() && p.connect.is_empty() {
+        return Err(InputError::key(
+            &opts.case_path,
+            "placement.listen",
+            "expected an endpoint to listen on, or a router in placement.connect / --connect",
+        ));
+    }
+    Ok(p)
+}
+
 /// The placement of a run in words, for `summary.json`.
 fn placement_name(mode: PlacementMode, external: &[railbridge_schemas::ids::NodeId]) -> String {
     if external.is_empty() || mode == PlacementMode::External {
@@ -215,6 +273,13 @@ pub fn run_with(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunSta
     let mode = opts.placement.unwrap_or(case.placement.mode);
     let plan = plan(registry, &case, &opts.case_path)?;
     let external = external_nodes(&case, opts, &plan)?;
+    let placement = placement_of(&case, opts)?;
+    let secret = railbridge_schemas::auth::RunSecret::from_env_or_fresh().map_err(|e| {
+        InputError::new(
+            railbridge_schemas::auth::SECRET_ENV,
+            format!("the run secret in the environment: {e}"),
+        )
+    })?;
     let run_id = opts.run_id.clone().unwrap_or_else(RunId::fresh);
     std::fs::create_dir_all(&opts.out_dir).with_context(|| {
         format!(
@@ -240,18 +305,14 @@ pub fn run_with(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunSta
         run_id: &run_id,
         info,
     };
-    let listen = opts
-        .listen
-        .clone()
-        .unwrap_or_else(|| case.placement.listen.clone());
     let result = session::Session::open(
         registry,
         &run_id,
+        secret,
         &plan.nodes,
         mode,
         &external,
-        &case.placement,
-        listen,
+        &placement,
     )
     .and_then(|mut session| {
         let result = planned.drive(&mut session.bus(), &mut summary);

@@ -62,6 +62,8 @@ pub struct StepRow {
     pub residual: f64,
     /// Whether the convergence measures held.
     pub converged: bool,
+    /// Round trips to the nodes in the step.
+    pub round_trips: u32,
 }
 
 /// How a run ended.
@@ -174,6 +176,10 @@ pub struct Summary {
     pub iterations_total: u64,
     /// Steps committed without convergence (`on_max_iterations = "warn"`).
     pub steps_not_converged: u64,
+    /// Round trips to the nodes (steps and initialization): each one set of
+    /// requests in flight together, one per stage and coupling iteration. Across
+    /// hosts, the loop costs at least this many network round-trip times.
+    pub round_trips: u64,
     /// Wall time so far, s.
     pub wall_time_s: f64,
     /// Wall time per coupling iteration, µs.
@@ -220,6 +226,7 @@ impl SummaryJson {
                 iterations_max: 0,
                 iterations_total: 0,
                 steps_not_converged: 0,
+                round_trips: 0,
                 wall_time_s: 0.0,
                 wall_time_per_iteration_us: 0.0,
                 error: None,
@@ -271,6 +278,7 @@ impl Observer for SummaryJson {
     fn on_step(&mut self, row: &StepRow) -> anyhow::Result<()> {
         let s = &mut self.summary;
         s.iterations_total += u64::from(row.iterations);
+        s.round_trips += u64::from(row.round_trips);
         if row.step > 0 && !row.converged {
             s.steps_not_converged += 1;
         }

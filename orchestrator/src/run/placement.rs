@@ -9,8 +9,9 @@
 use crate::coupling::Bus;
 use crate::problems::NodeSpec;
 use crate::registry::Registry;
+use railbridge_schemas::auth::{self, RunSecret};
 use railbridge_schemas::ids::{NodeId, RunId};
-use railbridge_schemas::link::{self, LinkConfig, LinkError, Orchestra, ServeOptions};
+use railbridge_schemas::link::{self, LinkConfig, LinkError, Orchestra, ServeOptions, TlsFiles};
 use railbridge_schemas::node_to_orchestrator::Reply;
 use railbridge_schemas::orchestrator_to_node::Request;
 use railbridge_schemas::params::ParamError;
@@ -32,9 +33,22 @@ pub struct PlacementSection {
     /// `["vehicle"]` to swap in one's own vehicle model).
     #[serde(default)]
     pub external: Vec<String>,
-    /// Endpoints the orchestrator listens on.
+    /// Endpoints the orchestrator listens on (`tcp/HOST:PORT`, or `tls/HOST:PORT`
+    /// with `[placement.tls]`); port 0 lets the OS pick one. Nodes are told to
+    /// connect to them, unless `connect` is given.
     #[serde(default = "default_listen")]
     pub listen: Vec<String>,
+    /// Endpoints of a zenoh router the orchestrator connects to (e.g. one served by
+    /// `railbridge router --listen EP` on a host every node can reach); the nodes
+    /// are then told to connect there too. Empty (the default): no router.
+    #[serde(default)]
+    pub connect: Vec<String>,
+    /// TLS with mutual authentication (zenoh's TLS transport, for `tls/`
+    /// endpoints): the CA that signs every certificate of the run, and the
+    /// orchestrator's own certificate and key (PEM files, relative to the case
+    /// file). Nodes need a certificate of the same CA (`--tls-*`).
+    #[serde(default)]
+    pub tls: Option<TlsFiles>,
     /// How long to wait for a node to appear (an external one too) or to
     /// answer, seconds (default 30).
     #[serde(default = "default_node_timeout")]
@@ -69,6 +83,8 @@ impl Default for PlacementSection {
             mode: PlacementMode::default(),
             external: Vec::new(),
             listen: default_listen(),
+            connect: Vec::new(),
+            tls: None,
             node_timeout_s: default_node_timeout(),
             in_process_session: InProcessSession::default(),
             spin_wait_us: default_spin_wait_us(),
@@ -121,10 +137,11 @@ impl PlacementSection {
 
     /// Checks the values (keys relative to `[placement]`).
     pub fn check(&self) -> Result<(), ParamError> {
-        if self.listen.is_empty() {
+        if self.listen.is_empty() && self.connect.is_empty() {
             return Err(ParamError::key(
                 "listen",
-                "expected at least one endpoint such as \"tcp/127.0.0.1:0\"",
+                "expected at least one endpoint such as \"tcp/127.0.0.1:0\" \
+                 (or a router's endpoint in placement.connect)",
             ));
         }
         if !(self.spin_wait_us.is_finite() && (0.0..=1e6).contains(&self.spin_wait_us)) {
@@ -155,33 +172,57 @@ impl PlacementSection {
 /// Prints, for each external node, the command that starts it: one line on
 /// stdout each, starting with `railbridge node ` (a script can read them);
 /// a note on stderr says what they are.
-pub fn print_external_commands(nodes: &[&NodeSpec], run: &RunId, endpoints: &[String]) {
+pub fn print_external_commands(nodes: &[&NodeSpec], to: &NodeLink<'_>) {
     if nodes.is_empty() {
         return;
     }
     let ids: Vec<&str> = nodes.iter().map(|n| n.id.as_str()).collect();
     eprintln!(
-        "railbridge: run {run} waits for its external node(s) {}; start each with the command below",
-        ids.join(", ")
+        "railbridge: run {} waits for its external node(s) {}; start each with the command below \
+         (it carries the run's secret: hand it only to the node's host){}",
+        to.run,
+        ids.join(", "),
+        if to.tls.is_some() {
+            "; on another host, put that host's own certificate and key in --tls-cert/--tls-key"
+        } else {
+            ""
+        }
     );
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     for spec in nodes {
-        let _ = writeln!(out, "{}", node_command_line(spec, run, endpoints));
+        let _ = writeln!(out, "{}", node_command_line(spec, to));
     }
     let _ = out.flush();
 }
 
-/// The command line that starts node `spec` by hand.
-pub fn node_command_line(spec: &NodeSpec, run: &RunId, endpoints: &[String]) -> String {
+/// The command line that starts node `spec` by hand: the run, the node, the
+/// endpoints, the run secret and (with TLS) the orchestrator's own TLS files.
+pub fn node_command_line(spec: &NodeSpec, to: &NodeLink<'_>) -> String {
     let mut s = format!(
-        "railbridge node {} --run-id {run} --node-id {}",
-        spec.kind, spec.id
+        "railbridge node {} --run-id {} --node-id {}",
+        spec.kind, to.run, spec.id
     );
-    for e in endpoints {
+    for e in to.endpoints {
         s.push_str(&format!(" --connect {e}"));
     }
+    s.push_str(&format!(" --run-secret {}", to.secret.to_hex()));
+    for (flag, value) in tls_args(to.tls) {
+        s.push_str(&format!(" {flag} {}", value.display()));
+    }
     s
+}
+
+/// `--tls-ca F --tls-cert F --tls-key F` of `tls`, as (flag, file) pairs.
+fn tls_args(tls: Option<&TlsFiles>) -> Vec<(&'static str, &std::path::Path)> {
+    tls.map(|t| {
+        vec![
+            ("--tls-ca", t.ca_file.as_path()),
+            ("--tls-cert", t.cert_file.as_path()),
+            ("--tls-key", t.key_file.as_path()),
+        ]
+    })
+    .unwrap_or_default()
 }
 
 struct SpawnedNode {
@@ -198,8 +239,12 @@ type NodeThread = JoinHandle<Result<(), LinkError>>;
 pub struct NodeLink<'a> {
     /// The run the nodes serve.
     pub run: &'a RunId,
-    /// The orchestrator's endpoints, which spawned and in-process nodes connect to.
+    /// The orchestrator's endpoints (or its router's), which nodes connect to.
     pub endpoints: &'a [String],
+    /// The run secret every request is sealed with.
+    pub secret: &'a RunSecret,
+    /// TLS files, for `tls/` endpoints.
+    pub tls: Option<&'a TlsFiles>,
     /// In-process nodes serve on this session when given (no TCP hop).
     pub shared_session: Option<&'a link::Session>,
     /// How long a waiting node thread polls before it blocks.
@@ -229,6 +274,8 @@ impl Placed {
         let NodeLink {
             run,
             endpoints,
+            secret,
+            tls,
             shared_session,
             spin_wait,
         } = *to;
@@ -239,7 +286,7 @@ impl Placed {
         let (outside, nodes): (Vec<&NodeSpec>, Vec<&NodeSpec>) = all_nodes
             .iter()
             .partition(|n| mode == PlacementMode::External || external.contains(&n.id));
-        print_external_commands(&outside, run, endpoints);
+        print_external_commands(&outside, to);
         match mode {
             PlacementMode::External => {}
             PlacementMode::Spawned => {
@@ -263,6 +310,12 @@ impl Placed {
                     for e in endpoints {
                         cmd.arg("--connect").arg(e);
                     }
+                    for (flag, value) in tls_args(tls) {
+                        cmd.arg(flag).arg(value);
+                    }
+                    // The secret goes through the environment: a command line
+                    // is visible to every user of the machine.
+                    cmd.env(auth::SECRET_ENV, secret.to_hex());
                     cmd.arg("--spin-wait-us")
                         .arg(format!("{}", spin_wait.as_micros()));
                     cmd.stdin(Stdio::null())
@@ -294,10 +347,14 @@ impl Placed {
                         .kind(&spec.kind)
                         .ok_or_else(|| anyhow::anyhow!("unknown node kind `{}`", spec.kind))?
                         .make(spec.id.clone());
-                    let (run, id, cfg) = (
+                    let (run, id, secret, cfg) = (
                         run.clone(),
                         spec.id.clone(),
-                        LinkConfig::connect_to(endpoints.to_vec()),
+                        secret.clone(),
+                        LinkConfig {
+                            tls: tls.cloned(),
+                            ..LinkConfig::connect_to(endpoints.to_vec())
+                        },
                     );
                     debug_assert_eq!(endpoint.node_id(), &id);
                     let shared = shared_session.cloned();
@@ -311,12 +368,13 @@ impl Placed {
                             match shared {
                                 // On the orchestrator's session zenoh delivers the
                                 // query locally: answer it in the delivery callback.
-                                Some(session) => {
-                                    link::serve_in_callback(&session, &run, endpoint, &options)
-                                }
+                                Some(session) => link::serve_in_callback(
+                                    &session, &run, &secret, endpoint, &options,
+                                ),
                                 None => {
                                     let session = link::open_session(&cfg)?;
-                                    let r = link::serve(&session, &run, endpoint, &options);
+                                    let r =
+                                        link::serve(&session, &run, &secret, endpoint, &options);
                                     drop(session);
                                     r
                                 }

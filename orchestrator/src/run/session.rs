@@ -10,6 +10,7 @@ use crate::coupling::{Bus, NodeInfo};
 use crate::problems::NodeSpec;
 use crate::registry::Registry;
 use anyhow::Context;
+use railbridge_schemas::auth::RunSecret;
 use railbridge_schemas::codec::CodecError;
 use railbridge_schemas::ids::{NodeId, RunId};
 use railbridge_schemas::link::{self, LinkConfig, LinkError, Orchestra};
@@ -26,31 +27,40 @@ pub struct Session {
 }
 
 impl Session {
-    /// Opens the orchestrator's session on `listen`, places `nodes` as `mode`
-    /// says (the `external` ones, and all with `mode = external`, are started
-    /// by someone else from the printed commands) and waits until every node
-    /// is up, at most `node_timeout_s`.
+    /// Opens the orchestrator's session as `placement` says (listening on
+    /// `placement.listen`, or connected to the router of `placement.connect`,
+    /// with `placement.tls`), places `nodes` as `mode` says (the `external`
+    /// ones, and all with `mode = external`, are started by someone else from
+    /// the printed commands) and waits until every node is up, at most
+    /// `node_timeout_s`. Every request of the run is sealed with `secret`.
     pub fn open(
         registry: &Registry,
         run_id: &RunId,
+        secret: RunSecret,
         nodes: &[NodeSpec],
         mode: PlacementMode,
         external: &[NodeId],
         placement: &PlacementSection,
-        listen: Vec<String>,
     ) -> anyhow::Result<Self> {
         let session = link::open_session(&LinkConfig {
-            listen,
-            connect: vec![],
+            listen: placement.listen.clone(),
+            connect: placement.connect.clone(),
+            tls: placement.tls.clone(),
         })
         .context("cannot open the orchestrator's zenoh session")?;
-        let endpoints = link::listening_endpoints(&session);
+        // Nodes meet the orchestrator at its router when it has one, else
+        // where it listens.
+        let endpoints = if placement.connect.is_empty() {
+            link::listening_endpoints(&session)
+        } else {
+            placement.connect.clone()
+        };
         anyhow::ensure!(
             !endpoints.is_empty(),
             "the orchestrator's session listens on no endpoint"
         );
         tracing::info!(run = %run_id, ?endpoints, "orchestrator listening");
-        let mut orchestra = Orchestra::new(session, run_id.clone())?;
+        let mut orchestra = Orchestra::new(session, run_id.clone(), secret)?;
         orchestra.set_spin_wait(placement.spin_wait());
         let timeout = Duration::from_secs_f64(placement.node_timeout_s);
         let shared = (mode == PlacementMode::InProcess
@@ -64,6 +74,8 @@ impl Session {
             &NodeLink {
                 run: run_id,
                 endpoints: &endpoints,
+                secret: orchestra.secret(),
+                tls: placement.tls.as_ref(),
                 shared_session: shared,
                 spin_wait: placement.spin_wait(),
             },

@@ -331,12 +331,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let session = link::open_session(&LinkConfig {
         listen,
-        connect: vec![],
+        ..LinkConfig::default()
     })
     .context("cannot open the zenoh session")?;
     let endpoints = link::listening_endpoints(&session);
-    let orchestra = Orchestra::new(session, run_id.clone())?;
-    crate::run::placement::print_external_commands(&[&spec], &run_id, &endpoints);
+    let secret = railbridge_schemas::auth::RunSecret::fresh();
+    let orchestra = Orchestra::new(session, run_id.clone(), secret.clone())?;
+    crate::run::placement::print_external_commands(
+        &[&spec],
+        &crate::run::placement::NodeLink {
+            run: &run_id,
+            endpoints: &endpoints,
+            secret: &secret,
+            tls: None,
+            shared_session: None,
+            spin_wait: railbridge_schemas::link::DEFAULT_SPIN_WAIT,
+        },
+    );
     let timeout = Duration::from_secs_f64(args.timeout_s);
     orchestra
         .wait_for_nodes(std::slice::from_ref(&spec.id), timeout, &mut || Ok(()))

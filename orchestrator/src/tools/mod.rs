@@ -15,6 +15,7 @@
 //! | `bench.rs` | `railbridge bench`: benchmarks that print figures |
 //! | `conformance.rs` | `railbridge conformance`: an external node through the node contract |
 //! | `node.rs` | `railbridge node`: serve one node by hand |
+//! | `router.rs` | `railbridge router`: a zenoh router between nodes and the orchestrator |
 
 pub mod bench;
 pub mod chart;
@@ -23,6 +24,7 @@ pub mod contact;
 pub mod modes;
 pub mod node;
 pub mod plot;
+pub mod router;
 pub mod sweep;
 pub mod track;
 pub mod trains;

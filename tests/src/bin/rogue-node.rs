@@ -4,8 +4,13 @@
 //! stamped with the wrong version, so the orchestrator must refuse it at the
 //! handshake and name both versions.
 //!
-//! Usage: `rogue-node --run-id R --node-id N --connect ENDPOINT`
+//! It holds the run secret (as a node of an older build started with the
+//! printed command would), so its replies are sealed and reach the
+//! orchestrator's version check.
+//!
+//! Usage: `rogue-node --run-id R --node-id N --connect ENDPOINT --run-secret HEX`
 
+use railbridge_schemas::auth::{self, Instance, RunSecret};
 use railbridge_schemas::codec;
 use railbridge_schemas::ids::{NodeId, RunId};
 use railbridge_schemas::keys;
@@ -28,6 +33,8 @@ fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let run = RunId::new(arg(&args, "--run-id")?)?;
     let node = NodeId::new(arg(&args, "--node-id")?)?;
+    let secret = RunSecret::from_hex(&arg(&args, "--run-secret")?)?;
+    let instance = Instance::fresh();
     let session = link::open_session(&LinkConfig::connect_to(vec![arg(&args, "--connect")?]))?;
     let q = session
         .declare_queryable(keys::node_rpc(&run, &node))
@@ -35,7 +42,7 @@ fn main() -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let _token = session
         .liveliness()
-        .declare_token(keys::node_alive(&run, &node))
+        .declare_token(keys::node_alive(&run, &node, &instance.to_hex()))
         .wait()
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let reply = Reply::Handshake(Handshake {
@@ -47,8 +54,17 @@ fn main() -> anyhow::Result<()> {
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(30) {
         if let Ok(Some(query)) = q.recv_timeout(Duration::from_millis(100)) {
+            let payload = query
+                .payload()
+                .map(|p| p.to_bytes().into_owned())
+                .unwrap_or_default();
+            let Some(request) = auth::open_request(&secret, &run, &node, &payload) else {
+                continue;
+            };
+            let mut sealed = bytes.clone();
+            auth::seal_reply(&secret, &request.tag, &instance, &mut sealed);
             query
-                .reply(query.key_expr().clone(), bytes.clone())
+                .reply(query.key_expr().clone(), sealed)
                 .wait()
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             // Linger a moment: the reply must leave before the session closes
