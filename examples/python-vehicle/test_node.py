@@ -1,21 +1,28 @@
 """Checks of the Python vehicle node without a network: the wire format
-against the byte examples of schemas/WIRE.md §8, the commit/rollback contract
-of §6, the refusals of §7b-§7c, and the start-up of the vehicle node's docs.
+against the byte examples of schemas/WIRE.md §8, the authentication trailers
+of §3a (schemas/src/auth.rs), the commit/rollback contract of §6, the
+refusals of §7b-§7c, and the start-up of the vehicle node's docs.
 
     python -m unittest test_node        (in examples/python-vehicle)
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
+import os
 import pathlib
+import re
 import struct
 import unittest
+from unittest import mock
 
 import numpy as np
 
+import vehicle_node
 import wire
-from vehicle_node import Host
+from vehicle_node import GuardedHost, Host
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 MANCHESTER = (ROOT / "cases/vehicles/manchester.toml").read_text()
@@ -67,13 +74,13 @@ def decode_reply(b):
 class WireFormat(unittest.TestCase):
     # Reference: the byte examples of schemas/WIRE.md §8, literally.
     def test_handshake_request_of_wire_md(self):
-        b = bytes.fromhex("02 00 00 0000000000000000 00 0172 016E".replace(" ", ""))
+        b = bytes.fromhex("03 00 00 0000000000000000 00 0172 016E".replace(" ", ""))
         req = wire.decode_request(b)
         self.assertEqual((req.step, req.iteration, req.time_s, req.command, req.run_id,
                           req.node_id), (0, 0, 0.0, wire.HANDSHAKE, "r", "n"))
 
     def test_outputs_reply_of_wire_md(self):
-        want = bytes.fromhex("02 02 01 0178 01 000000000000F03F 01 0000000000000040"
+        want = bytes.fromhex("03 02 01 0178 01 000000000000F03F 01 0000000000000040"
                              .replace(" ", ""))
         self.assertEqual(wire.reply_outputs([("x", [1.0])], [2.0]), want)
 
@@ -92,7 +99,7 @@ class WireFormat(unittest.TestCase):
         kind, run, node, step, t, msg = decode_reply(reply)
         self.assertEqual(kind, "failed")
         self.assertIn("version 1", msg)
-        self.assertIn("we speak 2", msg)
+        self.assertIn("we speak 3", msg)
 
 
 class Node(unittest.TestCase):
@@ -256,7 +263,7 @@ class Node(unittest.TestCase):
         self.failed(h, request(5, 0, 0.0, wire.COMMIT), "commit of step 5")
         self.failed(h, request(1, 1, 0.5, wire.ADVANCE, wire.varint(1) +
                                wire.port("wheel_loads", loads)), "committed time")
-        self.failed(h, b"\x02\x00", "truncated")
+        self.failed(h, b"\x03\x00", "truncated")
         self.assertEqual(h.handle(exchange(wire.ADVANCE, 1, 2, loads))[0], good)
 
     # Reference: WIRE.md §7c — parameters the node cannot honour are refused,
@@ -291,6 +298,265 @@ class Node(unittest.TestCase):
         h = Host("r", "vehicle")
         h.handle(handshake())
         self.failed(h, configure(parameters(), alpha=-0.5), "alpha")
+
+
+# The run secret of WIRE.md §3a's byte example: the 32 bytes 0x01 ... 0x20.
+SECRET = bytes(range(1, 33))
+INSTANCE = bytes(range(0xA0, 0xB0))
+
+
+class Trailers(unittest.TestCase):
+    """Reference: schemas/src/auth.rs (its module docs and tests) and WIRE.md §3a."""
+
+    # Reference: the byte example of WIRE.md §3a / auth.rs `the_trailer_of_wire_md`
+    # (the handshake request of §8 for node "n" of run "r", sequence 1, unbound).
+    def test_the_trailer_of_wire_md(self):
+        body = bytes([3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, ord("r"), 1, ord("n")])
+        payload, tag = wire.seal_request(SECRET, "r", "n", 1, wire.UNBOUND, body)
+        self.assertEqual(payload[:len(body)], body)
+        self.assertEqual(payload[len(body):len(body) + 8], bytes([1, 0, 0, 0, 0, 0, 0, 0]))
+        self.assertEqual(payload[len(body) + 8:len(body) + 24], bytes(16))
+        self.assertEqual(payload[len(body) + 24:], tag)
+        self.assertEqual(tag.hex(),
+                         "81166566341c38276cbd9cb6835b9fce38f874884d51c4cdd6a56f1e25d13b2a")
+        self.assertEqual(len(payload), len(body) + wire.REQUEST_TRAILER_LEN)
+        req = wire.decode_request(wire.open_request(SECRET, "r", "n", payload).body)
+        self.assertEqual((req.command, req.run_id, req.node_id), (wire.HANDSHAKE, "r", "n"))
+
+    # Reference: auth.rs `a_sealed_request_opens_only_with_its_secret_run_and_node`.
+    def test_a_request_opens_only_with_its_secret_run_and_node(self):
+        payload, tag = wire.seal_request(SECRET, "r", "n", 7, INSTANCE, b"body")
+        o = wire.open_request(SECRET, "r", "n", payload)
+        self.assertEqual((o.body, o.sequence, o.instance, o.tag), (b"body", 7, INSTANCE, tag))
+        self.assertIsNone(wire.open_request(bytes(32), "r", "n", payload))
+        self.assertIsNone(wire.open_request(SECRET, "r2", "n", payload))
+        self.assertIsNone(wire.open_request(SECRET, "r", "m", payload))
+        # The separators: run "r" node "nx" is not run "rn" node "x".
+        self.assertIsNone(wire.open_request(
+            SECRET, "rn", "x", wire.seal_request(SECRET, "r", "nx", 7, INSTANCE, b"")[0]))
+        for i in range(len(payload)):  # any byte flipped: body, sequence, instance or tag
+            bad = bytearray(payload)
+            bad[i] ^= 1
+            self.assertIsNone(wire.open_request(SECRET, "r", "n", bytes(bad)), i)
+        self.assertIsNone(wire.open_request(SECRET, "r", "n", payload[:10]), "too short")
+        self.assertIsNone(wire.open_request(SECRET, "r", "n", b""))
+
+    # Reference: auth.rs `a_reply_opens_only_for_the_request_it_answers`, and
+    # the reply tag of its module docs recomputed here from its definition.
+    def test_a_reply_covers_its_request_and_names_the_instance(self):
+        _, tag = wire.seal_request(SECRET, "r", "n", 1, wire.UNBOUND, b"q")
+        _, other = wire.seal_request(SECRET, "r", "n", 2, wire.UNBOUND, b"q")
+        rep = wire.seal_reply(SECRET, tag, INSTANCE, b"answer")
+        import hashlib
+        import hmac
+        want = hmac.new(SECRET, b"railbridge-reply\0" + tag + INSTANCE + b"answer",
+                        hashlib.sha256).digest()
+        self.assertEqual(rep, b"answer" + INSTANCE + want)
+        self.assertEqual(wire.open_reply(SECRET, tag, rep), (b"answer", INSTANCE))
+        self.assertIsNone(wire.open_reply(SECRET, other, rep))
+        self.assertIsNone(wire.open_reply(bytes(32), tag, rep))
+
+    # Reference: auth.rs `secrets_read_back_from_hex_and_bad_hex_is_named`.
+    def test_secrets_read_from_hex_and_bad_hex_is_named(self):
+        self.assertEqual(wire.parse_secret(SECRET.hex()), SECRET)
+        self.assertEqual(wire.parse_secret(" " + SECRET.hex().upper() + "\n"), SECRET)
+        with self.assertRaisesRegex(wire.SecretError, "64 hexadecimal digits, got 3"):
+            wire.parse_secret("abc")
+        for bad in ("g" * 64, SECRET.hex()[:-1], SECRET.hex() + "0", "01 " * 32, ""):
+            with self.subTest(bad=bad), self.assertRaises(wire.SecretError):
+                wire.parse_secret(bad)
+
+    def test_instances_are_fresh_and_never_unbound(self):
+        seen = {wire.fresh_instance() for _ in range(100)}
+        self.assertEqual(len(seen), 100)
+        self.assertTrue(all(len(i) == 16 and i != wire.UNBOUND for i in seen))
+        with self.assertRaises(ValueError):
+            wire.Guard("r", "n", SECRET, wire.UNBOUND)
+
+    # Reference: keys::node_alive — the instance as 32 lower-case hex digits.
+    def test_the_liveliness_key_names_the_instance(self):
+        self.assertEqual(vehicle_node.alive_key("r", "vehicle", INSTANCE),
+                         "railbridge/r/alive/node/vehicle/a0a1a2a3a4a5a6a7a8a9aaabacadaeaf")
+        key = vehicle_node.alive_key("r", "vehicle", GuardedHost("r", "vehicle", SECRET).instance)
+        self.assertRegex(key, r"^railbridge/r/alive/node/vehicle/[0-9a-f]{32}$")
+        self.assertNotEqual(key.rsplit("/", 1)[1], "0" * 32)
+        self.assertEqual(vehicle_node.rpc_key("r", "vehicle"), "railbridge/r/node/vehicle/rpc")
+
+
+class Authenticated(unittest.TestCase):
+    """Reference: `Guard::judge` and `answer` of schemas/src/link.rs: only requests
+    sealed with the run secret for this node and run, with a new sequence and for
+    this instance (or for any, before the node is bound), are answered; anything
+    else gets no reply at all; a request for another instance means that another
+    process serves this node id: the node is refused."""
+
+    def setUp(self):
+        self.node = GuardedHost("r", "vehicle", SECRET, INSTANCE)
+        self.sequence = 0
+
+    def seal(self, body, instance=None, sequence=None, secret=SECRET, run="r", node="vehicle"):
+        if sequence is None:
+            self.sequence += 1
+            sequence = self.sequence
+        return wire.seal_request(secret, run, node, sequence,
+                                 INSTANCE if instance is None else instance, body)
+
+    def served(self, payload, tag):
+        reply, what = self.node.answer(payload)
+        self.assertIsNotNone(reply, what)
+        body, instance = wire.open_reply(SECRET, tag, reply)
+        self.assertEqual(instance, INSTANCE, "the reply names our instance")
+        return decode_reply(body)[0], what
+
+    def test_the_handshake_unbound_then_requests_for_our_instance(self):
+        self.assertEqual(self.served(*self.seal(handshake(), wire.UNBOUND)),
+                         ("handshake", GuardedHost.SERVED))
+        self.assertEqual(self.served(*self.seal(configure(parameters())))[0], "configured")
+        self.assertEqual(self.served(*self.seal(request(0, 0, 0.0, wire.SHUTDOWN))),
+                         ("shutting down", GuardedHost.SHUT_DOWN))
+
+    def test_a_reply_does_not_open_for_another_request(self):
+        payload, _ = self.seal(handshake(), wire.UNBOUND)
+        _, other = self.seal(handshake(), wire.UNBOUND)
+        reply, _ = self.node.answer(payload)
+        self.assertIsNone(wire.open_reply(SECRET, other, reply))
+
+    def test_forged_short_and_foreign_requests_get_no_reply(self):
+        body = handshake()
+        payload, _ = self.seal(body, wire.UNBOUND)
+        forged = bytearray(payload)
+        forged[-1] ^= 0x80
+        cases = {
+            "forged tag": bytes(forged),
+            "tampered body": bytes([payload[0]]) + b"\x01" + payload[2:],
+            "no trailer": body,
+            "short": payload[-wire.REQUEST_TRAILER_LEN + 1:],
+            "empty": b"",
+            "another secret": self.seal(body, wire.UNBOUND, secret=bytes(32))[0],
+            "another run": self.seal(body, wire.UNBOUND, run="r2")[0],
+            "another node": self.seal(body, wire.UNBOUND, node="bridge")[0],
+        }
+        for what, p in cases.items():
+            with self.subTest(what):
+                self.assertEqual(self.node.answer(p), (None, GuardedHost.IGNORED))
+        # Nothing of it reached the host, nor moved the sequence: the real one is served.
+        self.assertEqual(self.node.host.phase, "new")
+        self.assertEqual(self.served(payload, self.seal(body, wire.UNBOUND, sequence=1)[1])[0],
+                         "handshake")
+
+    def test_a_replay_gets_no_reply(self):
+        first, tag = self.seal(handshake(), wire.UNBOUND)
+        self.assertEqual(self.served(first, tag)[0], "handshake")
+        self.assertEqual(self.node.answer(first), (None, GuardedHost.IGNORED), "the same request")
+        later, tag = self.seal(configure(parameters()))
+        self.assertEqual(self.served(later, tag)[0], "configured")
+        older, _ = self.seal(request(0, 0, 0.0, wire.SHUTDOWN), sequence=1)
+        self.assertEqual(self.node.answer(older), (None, GuardedHost.IGNORED), "an older sequence")
+        same, _ = self.seal(request(0, 0, 0.0, wire.SHUTDOWN), sequence=self.sequence)
+        self.assertEqual(self.node.answer(same), (None, GuardedHost.IGNORED), "the same sequence")
+        self.assertEqual(self.node.host.phase, "configured", "no replay reached the host")
+
+    def test_a_request_for_another_instance_refuses_the_node(self):
+        self.assertEqual(self.served(*self.seal(handshake(), wire.UNBOUND))[0], "handshake")
+        other = bytes(range(16))
+        payload, _ = self.seal(configure(parameters()), other)
+        self.assertEqual(self.node.answer(payload), (None, GuardedHost.REFUSED))
+        self.assertTrue(self.node.refused)
+        self.assertEqual(self.node.host.phase, "introduced")
+        # From then on the node serves nothing, not even requests for its own instance.
+        self.assertEqual(self.node.answer(self.seal(configure(parameters()))[0]),
+                         (None, GuardedHost.REFUSED))
+        self.assertEqual(self.node.guard.refused_message(),
+                         "refused: another node serves as `vehicle` in run r "
+                         "(a second node with an existing id)")
+
+    def test_a_forged_request_for_another_instance_refuses_nothing(self):
+        payload, _ = self.seal(handshake(), bytes(range(16)), secret=bytes(32))
+        self.assertEqual(self.node.answer(payload), (None, GuardedHost.IGNORED))
+        self.assertFalse(self.node.refused)
+
+    def test_an_undecodable_body_is_answered_with_failed(self):
+        reply = self.served(*self.seal(b"\x03\x00", wire.UNBOUND))
+        self.assertEqual(reply, ("failed", GuardedHost.SERVED))
+
+
+class CommandLine(unittest.TestCase):
+    """Reference: `NodeArgs` of schemas/src/link.rs: `--run-secret HEX`, else the
+    environment variable RAILBRIDGE_RUN_SECRET; `--tls-*` all three or none;
+    bad arguments exit 2."""
+
+    BASE = ["--run-id", "r", "--node-id", "vehicle", "--connect", "tcp/127.0.0.1:7447"]
+
+    def parsed(self, argv, env=None):
+        """The arguments `serve` gets, or the exit code and stderr."""
+        got = []
+        environ = {k: v for k, v in os.environ.items() if k != wire.SECRET_ENV}
+        environ.update(env or {})
+        err = io.StringIO()
+        with mock.patch.dict(os.environ, environ, clear=True), \
+                mock.patch.object(vehicle_node, "serve", lambda a: got.append(a) or 0), \
+                contextlib.redirect_stderr(err):
+            try:
+                vehicle_node.main(self.BASE + argv)
+            except SystemExit as e:
+                return e.code, err.getvalue()
+        return got[0]
+
+    def test_the_secret_from_the_flag_or_the_environment(self):
+        self.assertEqual(self.parsed(["--run-secret", SECRET.hex()]).run_secret, SECRET)
+        self.assertEqual(self.parsed([], {wire.SECRET_ENV: SECRET.hex()}).run_secret, SECRET)
+        flag = self.parsed(["--run-secret", SECRET.hex()], {wire.SECRET_ENV: "00" * 32})
+        self.assertEqual(flag.run_secret, SECRET, "the flag first")
+
+    def test_a_missing_or_bad_secret_exits_2_naming_it(self):
+        code, err = self.parsed([])
+        self.assertEqual(code, 2)
+        self.assertIn("--run-secret", err)
+        self.assertIn(wire.SECRET_ENV, err)
+        code, err = self.parsed([], {wire.SECRET_ENV: "  "})
+        self.assertEqual(code, 2)
+        self.assertIn("missing", err)
+        code, err = self.parsed(["--run-secret", "abc"])
+        self.assertEqual(code, 2)
+        self.assertIn("64 hexadecimal digits", err)
+        code, err = self.parsed([], {wire.SECRET_ENV: "x" * 64})
+        self.assertEqual(code, 2)
+        self.assertIn(wire.SECRET_ENV, err)
+        self.assertNotIn("x" * 64, err, "the secret is not echoed")
+
+    def test_tls_takes_all_three_files_or_none(self):
+        a = self.parsed(["--run-secret", SECRET.hex()])
+        self.assertEqual((a.tls_ca, a.tls_cert, a.tls_key), (None, None, None))
+        tls = ["--tls-ca", "ca.pem", "--tls-cert", "node.pem", "--tls-key", "node.key"]
+        a = self.parsed(["--run-secret", SECRET.hex()] + tls)
+        self.assertEqual((a.tls_ca, a.tls_cert, a.tls_key), ("ca.pem", "node.pem", "node.key"))
+        code, err = self.parsed(["--run-secret", SECRET.hex()] + tls[:4])
+        self.assertEqual(code, 2)
+        self.assertIn("all three", err)
+
+    # Reference: `open_session` of schemas/src/link.rs (transport.link.tls).
+    def test_the_zenoh_configuration(self):
+        try:
+            import zenoh
+        except ImportError:
+            self.skipTest("eclipse-zenoh is not installed")
+        import json
+        plain = zenoh.Config.from_json5(vehicle_node.zenoh_config_json5(["tcp/127.0.0.1:7447"]))
+        self.assertEqual(json.loads(plain.get_json("mode")), "client")
+        self.assertEqual(json.loads(plain.get_json("connect/endpoints")),
+                         ["tcp/127.0.0.1:7447"])
+        self.assertFalse(json.loads(plain.get_json("scouting/multicast/enabled")))
+        self.assertFalse(json.loads(plain.get_json("scouting/gossip/enabled")))
+        conf = zenoh.Config.from_json5(vehicle_node.zenoh_config_json5(
+            ["tls/192.0.2.10:7447"], ("/ca dir/ca.pem", 'c"ert.pem', "key.pem")))
+        tls = json.loads(conf.get_json("transport/link/tls"))
+        self.assertEqual(
+            {k: tls[k] for k in ("root_ca_certificate", "connect_certificate",
+                                 "connect_private_key", "listen_certificate",
+                                 "listen_private_key", "enable_mtls")},
+            {"root_ca_certificate": "/ca dir/ca.pem", "connect_certificate": 'c"ert.pem',
+             "connect_private_key": "key.pem", "listen_certificate": 'c"ert.pem',
+             "listen_private_key": "key.pem", "enable_mtls": True})
 
 
 if __name__ == "__main__":

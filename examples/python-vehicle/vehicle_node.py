@@ -4,16 +4,21 @@ bogies, wheelsets) as a linear model about static equilibrium, served over
 zenoh as node kind `vehicle` (schemas/WIRE.md).
 
     python vehicle_node.py --run-id RUN --node-id vehicle --connect tcp/127.0.0.1:PORT
+        --run-secret HEX [--tls-ca FILE --tls-cert FILE --tls-key FILE]
         [--idle-timeout-s S] [--spin-wait-us US]
 
 takes the place of `railbridge node vehicle ...` in a run started with
-`railbridge run CASE --external vehicle`. README.md has the model and its use.
+`railbridge run CASE --external vehicle` (without --run-secret the secret is
+read from the environment variable RAILBRIDGE_RUN_SECRET). README.md has the
+model and its use.
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
 import math
+import os
 import re
 import sys
 import threading
@@ -32,6 +37,7 @@ SOFTWARE = "railbridge python vehicle 0.1 (examples/python-vehicle)"
 WHEEL_LOADS = "wheel_loads"
 WHEELSET_KINEMATICS = "wheelset_kinematics"
 ID_RE = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+log = logging.getLogger("railbridge.python_vehicle")
 
 
 class Refused(Exception):
@@ -338,24 +344,107 @@ class Host:
 
 
 # ----------------------------------------------------------------------------
+# Authentication (WIRE.md §3a): which queries are served, and how replies are sealed
+
+
+class GuardedHost:
+    """A `Host` behind a `wire.Guard`: answers the payload of each query on the
+    node's key with the sealed reply payload, or with None (no reply at all)
+    when the query is not from this run's orchestrator (forged, too short, a
+    replay) or when another process serves this node id (`refused` is then
+    set, and every later query is left unanswered too). As `answer` of
+    schemas/src/link.rs."""
+
+    IGNORED, SERVED, SHUT_DOWN, REFUSED = "ignored", "served", "shut down", "refused"
+
+    def __init__(self, run_id: str, node_id: str, secret: bytes, instance: bytes | None = None):
+        self.guard = wire.Guard(run_id, node_id, secret, instance)
+        self.host = Host(run_id, node_id)
+        self.refused = False
+
+    @property
+    def instance(self) -> bytes:
+        return self.guard.instance
+
+    def answer(self, payload: bytes) -> tuple[bytes | None, str]:
+        """The reply payload (None: send nothing) and what happened."""
+        if self.refused:
+            return None, self.REFUSED
+        verdict = self.guard.judge(payload)
+        if verdict.action == "ignore":
+            log.debug("node `%s` of run %s ignored a query of %d bytes that is not from this "
+                      "run's orchestrator: %s", self.guard.node_id, self.guard.run_id,
+                      len(payload), verdict.why)
+            return None, self.IGNORED
+        if verdict.action == "refused":
+            self.refused = True
+            return None, self.REFUSED
+        body, shut = self.host.handle(verdict.body)
+        return self.guard.seal(verdict.tag, body), self.SHUT_DOWN if shut else self.SERVED
+
+
+# ----------------------------------------------------------------------------
 # zenoh (WIRE.md §1-§2)
+
+
+def rpc_key(run_id: str, node_id: str) -> str:
+    """The node's queryable (keys::node_rpc)."""
+    return f"railbridge/{run_id}/node/{node_id}/rpc"
+
+
+def alive_key(run_id: str, node_id: str, instance: bytes) -> str:
+    """The liveliness token of this node process: its instance as 32 lower-case
+    hexadecimal digits at the end (keys::node_alive)."""
+    return f"railbridge/{run_id}/alive/node/{node_id}/{instance.hex()}"
+
+
+def orchestrator_alive_key(run_id: str) -> str:
+    """The liveliness token of the run's orchestrator (keys::orchestrator_alive)."""
+    return f"railbridge/{run_id}/alive/orchestrator"
+
+
+def zenoh_config_json5(connect, tls=None) -> str:
+    """The session's configuration, as `open_session` of schemas/src/link.rs
+    makes a node's: a client with explicit endpoints, no multicast or gossip
+    scouting; with `tls` = (ca, cert, key) zenoh's TLS transport with mutual
+    authentication."""
+    import json
+
+    parts = [
+        'mode: "client"',
+        "listen: { endpoints: [] }",
+        f"connect: {{ endpoints: {json.dumps(list(connect))}, timeout_ms: 10000, "
+        "exit_on_failure: true }",
+        "scouting: { multicast: { enabled: false }, gossip: { enabled: false } }",
+    ]
+    if tls is not None:
+        ca, cert, key = (json.dumps(str(p)) for p in tls)
+        parts.append(
+            f"transport: {{ link: {{ tls: {{ root_ca_certificate: {ca}, "
+            f"listen_certificate: {cert}, listen_private_key: {key}, "
+            f"connect_certificate: {cert}, connect_private_key: {key}, "
+            "enable_mtls: true } } }")
+    return "{ " + ", ".join(parts) + " }"
 
 
 def serve(args) -> int:
     import zenoh
 
     run, node = args.run_id, args.node_id
-    endpoints = ",".join(f'"{e}"' for e in args.connect)
-    conf = zenoh.Config.from_json5(
-        "{ mode: \"client\", connect: { endpoints: [" + endpoints + "] }, "
-        "scouting: { multicast: { enabled: false }, gossip: { enabled: false } } }"
-    )
+    tls = (args.tls_ca, args.tls_cert, args.tls_key) if args.tls_ca else None
+    if tls is not None:
+        for what, path in zip(("CA certificate", "certificate", "private key"), tls):
+            if not os.path.isfile(path):
+                print(f"python vehicle `{node}`: cannot connect to {args.connect}: TLS {what} "
+                      f"{path} is not a readable file", file=sys.stderr)
+                return 1
     try:
+        conf = zenoh.Config.from_json5(zenoh_config_json5(args.connect, tls))
         session = zenoh.open(conf)
     except Exception as e:
         print(f"python vehicle `{node}`: cannot connect to {args.connect}: {e}", file=sys.stderr)
         return 1
-    host = Host(run, node)
+    served = GuardedHost(run, node, args.run_secret)
     done = threading.Event()
     lock = threading.Lock()
     last = [time.monotonic()]
@@ -363,15 +452,19 @@ def serve(args) -> int:
 
     def on_query(query):
         with lock:
-            last[0] = time.monotonic()
             payload = query.payload
             data = payload.to_bytes() if payload is not None else b""
-            reply, shut = host.handle(bytes(data))
+            reply, what = served.answer(bytes(data))
+            if what == GuardedHost.REFUSED:
+                done.set()
+            if reply is None:
+                return  # no reply at all: the query ends unanswered by this node
+            last[0] = time.monotonic()
             try:
                 query.reply(query.key_expr, reply)
             except Exception as e:
                 print(f"python vehicle `{node}`: cannot reply: {e}", file=sys.stderr)
-            if shut:
+            if what == GuardedHost.SHUT_DOWN:
                 done.set()
 
     def on_orchestrator(sample):
@@ -380,10 +473,11 @@ def serve(args) -> int:
         else:
             orchestrator["gone"] = True
 
-    queryable = session.declare_queryable(f"railbridge/{run}/node/{node}/rpc", on_query)
-    watch = session.liveliness().declare_subscriber(f"railbridge/{run}/alive/orchestrator",
+    # The queryable first, then the token: its appearance means the node is ready.
+    queryable = session.declare_queryable(rpc_key(run, node), on_query)
+    watch = session.liveliness().declare_subscriber(orchestrator_alive_key(run),
                                                     on_orchestrator, history=True)
-    token = session.liveliness().declare_token(f"railbridge/{run}/alive/node/{node}")
+    token = session.liveliness().declare_token(alive_key(run, node, served.instance))
     code = 0
     try:
         while not done.wait(0.1):
@@ -397,6 +491,10 @@ def serve(args) -> int:
                       file=sys.stderr)
                 code = 1
                 break
+        if served.refused:
+            print(f"python vehicle `{node}` of run {run}: {served.guard.refused_message()}",
+                  file=sys.stderr)
+            code = 1
     except KeyboardInterrupt:
         code = 130
     token.undeclare()
@@ -406,11 +504,31 @@ def serve(args) -> int:
     return code
 
 
+def _log_level() -> int:
+    """The level of `RAILBRIDGE_LOG` when it is a plain level name (as the Rust
+    side's filter, e.g. `debug`), else warnings only."""
+    text = os.environ.get("RAILBRIDGE_LOG", "").strip().lower()
+    names = {"trace": logging.DEBUG, "debug": logging.DEBUG, "info": logging.INFO,
+             "warn": logging.WARNING, "warning": logging.WARNING, "error": logging.ERROR}
+    return names.get(text, logging.WARNING)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--run-id", required=True)
     ap.add_argument("--node-id", required=True)
-    ap.add_argument("--connect", action="append", required=True, help="zenoh endpoint(s)")
+    ap.add_argument("--connect", action="append", required=True,
+                    help="zenoh endpoint(s), e.g. tcp/192.0.2.10:7447 or tls/192.0.2.10:7447")
+    ap.add_argument("--run-secret", metavar="HEX",
+                    help=f"the run's secret, 64 hex digits (the orchestrator prints it); "
+                         f"default: the environment variable {wire.SECRET_ENV}. Requests not "
+                         "sealed with it are ignored (WIRE.md §3a)")
+    ap.add_argument("--tls-ca", metavar="FILE",
+                    help="TLS: the CA certificate (PEM) of the run, for tls/ endpoints "
+                         "(with --tls-cert and --tls-key)")
+    ap.add_argument("--tls-cert", metavar="FILE",
+                    help="TLS: this node's certificate (PEM), signed by the run's CA")
+    ap.add_argument("--tls-key", metavar="FILE", help="TLS: this node's private key (PEM)")
     ap.add_argument("--idle-timeout-s", type=float, default=120.0,
                     help="give up when no request comes for this long (default 120)")
     ap.add_argument("--spin-wait-us", type=int, default=300,
@@ -422,6 +540,24 @@ def main(argv=None) -> int:
             ap.error(f"{key} {v!r}: expected 1-64 characters of A-Z a-z 0-9 _ -")
     if not (math.isfinite(args.idle_timeout_s) and args.idle_timeout_s > 0):
         ap.error(f"--idle-timeout-s {args.idle_timeout_s}: expected a time > 0 s")
+    tls_given = [f for f, v in (("--tls-ca", args.tls_ca), ("--tls-cert", args.tls_cert),
+                                ("--tls-key", args.tls_key)) if v is not None]
+    if tls_given and len(tls_given) != 3:
+        ap.error(f"{', '.join(tls_given)}: give all three of --tls-ca, --tls-cert and "
+                 "--tls-key, or none")
+    if args.run_secret is not None:
+        source, text = "--run-secret", args.run_secret
+    else:
+        source, text = wire.SECRET_ENV, os.environ.get(wire.SECRET_ENV, "")
+        if not text.strip():
+            ap.error(f"the run secret is missing: give --run-secret HEX or set {wire.SECRET_ENV} "
+                     "(64 hexadecimal digits; the orchestrator prints it)")
+    try:
+        args.run_secret = wire.parse_secret(text)
+    except wire.SecretError as e:
+        ap.error(f"{source}: the run secret: {e}")
+    logging.basicConfig(level=_log_level(), stream=sys.stderr,
+                        format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     return serve(args)
 
 

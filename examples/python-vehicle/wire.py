@@ -1,22 +1,40 @@
 """The railbridge wire format (schemas/WIRE.md §3-§5), written by hand.
 
-Every payload is the postcard encoding of the pair (schema_version, body):
-unsigned integers as LEB128 varints, f64 as 8 little-endian bytes, strings and
-sequences as a varint length then the items, structs as their fields in order,
-enums as a varint variant index then the variant's fields.
+Every message body is the postcard encoding of the pair (schema_version,
+body): unsigned integers as LEB128 varints, f64 as 8 little-endian bytes,
+strings and sequences as a varint length then the items, structs as their
+fields in order, enums as a varint variant index then the variant's fields.
 
 Requests (orchestrator -> node) are decoded into `Request`; replies
-(node -> orchestrator) are encoded by the `reply_*` functions. Nothing here
-knows of zenoh or of the vehicle.
+(node -> orchestrator) are encoded by the `reply_*` functions.
+
+Since schema version 3 every payload on the wire carries an authentication
+trailer after its body (WIRE.md §3a, `schemas/src/auth.rs`), bound to the run
+by the run's secret (32 bytes the orchestrator draws and hands only to its
+nodes):
+
+- a request is  body ‖ sequence (u64 LE) ‖ instance (16 bytes) ‖ tag (32 bytes),
+  tag = HMAC-SHA256(secret, "railbridge-request\0" ‖ run ‖ "\0" ‖ node ‖ "\0"
+  ‖ sequence ‖ instance ‖ body); the instance is the node process's nonce,
+  or 16 zero bytes before the node is bound (the handshake);
+- a reply is  body ‖ instance ‖ tag,
+  tag = HMAC-SHA256(secret, "railbridge-reply\0" ‖ request tag ‖ instance ‖ body).
+
+`Guard` is a node's side of it: which requests to serve, ignore or take as a
+refusal. Nothing here knows of zenoh or of the vehicle.
 """
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import math
+import os
+import re
 import struct
 from dataclasses import dataclass, field
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 # Command variant indices (WIRE.md §4).
 HANDSHAKE, CONFIGURE, INITIALIZE, ADVANCE, COMMIT, SHUTDOWN = range(6)
@@ -241,3 +259,164 @@ def read_request(r: Reader) -> Request:
     else:
         raise DecodeError(f"unknown command variant {command} (expected 0-5)")
     return req
+
+
+# ---------------------------------------------------------------- authentication (WIRE.md §3a)
+
+SECRET_LEN = 32
+"""Length of the run secret, bytes."""
+INSTANCE_LEN = 16
+"""Length of a node instance nonce, bytes."""
+TAG_LEN = 32
+"""Length of an HMAC-SHA256 tag, bytes."""
+REQUEST_TRAILER_LEN = 8 + INSTANCE_LEN + TAG_LEN
+"""Bytes a request carries after its body: sequence, instance, tag (56)."""
+REPLY_TRAILER_LEN = INSTANCE_LEN + TAG_LEN
+"""Bytes a reply carries after its body: instance, tag (48)."""
+SECRET_ENV = "RAILBRIDGE_RUN_SECRET"
+"""The environment variable that carries the run secret (hex) to a node."""
+UNBOUND = bytes(INSTANCE_LEN)
+"""No instance: a request for whichever node answers (the handshake)."""
+
+_REQUEST_DOMAIN = b"railbridge-request\0"
+_REPLY_DOMAIN = b"railbridge-reply\0"
+_U64 = struct.Struct("<Q")
+
+
+class SecretError(ValueError):
+    """A run secret that is not 64 hexadecimal digits."""
+
+
+def parse_secret(text: str) -> bytes:
+    """The 32 bytes of a run secret given as 64 hexadecimal digits (surrounding
+    white space ignored, either case), as the Rust side reads it."""
+    t = text.strip()
+    if not re.fullmatch(r"[0-9A-Fa-f]{%d}" % (2 * SECRET_LEN), t):
+        raise SecretError(f"expected {SECRET_LEN} bytes as {2 * SECRET_LEN} hexadecimal "
+                          f"digits, got {len(text)} characters")
+    return bytes.fromhex(t)
+
+
+def fresh_instance() -> bytes:
+    """A node instance nonce from the OS's random generator, never all zeros."""
+    while True:
+        i = os.urandom(INSTANCE_LEN)
+        if i != UNBOUND:
+            return i
+
+
+def request_tag(secret: bytes, run_id: str, node_id: str, sequence: int, instance: bytes,
+                body: bytes) -> bytes:
+    """The HMAC-SHA256 tag of a request for node `node_id` of run `run_id`."""
+    msg = b"".join((_REQUEST_DOMAIN, run_id.encode("utf-8"), b"\0", node_id.encode("utf-8"),
+                    b"\0", _U64.pack(sequence), instance, body))
+    return hmac.new(secret, msg, hashlib.sha256).digest()
+
+
+def reply_tag(secret: bytes, req_tag: bytes, instance: bytes, body: bytes) -> bytes:
+    """The HMAC-SHA256 tag of the reply of `instance` to the request tagged `req_tag`."""
+    return hmac.new(secret, _REPLY_DOMAIN + req_tag + instance + body, hashlib.sha256).digest()
+
+
+def seal_request(secret: bytes, run_id: str, node_id: str, sequence: int, instance: bytes,
+                 body: bytes) -> tuple[bytes, bytes]:
+    """The request payload (body and trailer) and its tag (the orchestrator's side;
+    here for the tests)."""
+    tag = request_tag(secret, run_id, node_id, sequence, instance, body)
+    return body + _U64.pack(sequence) + instance + tag, tag
+
+
+@dataclass(frozen=True)
+class OpenedRequest:
+    """A request whose tag holds."""
+
+    body: bytes
+    sequence: int
+    instance: bytes
+    tag: bytes
+
+
+def open_request(secret: bytes, run_id: str, node_id: str,
+                 payload: bytes) -> OpenedRequest | None:
+    """The request in `payload` if its trailer was made with `secret` for node
+    `node_id` of run `run_id`; None otherwise (too short, another run, another
+    node, tampered with, or a stranger's)."""
+    split = len(payload) - REQUEST_TRAILER_LEN
+    if split < 0:
+        return None
+    body, trailer = payload[:split], payload[split:]
+    (sequence,) = _U64.unpack_from(trailer, 0)
+    instance = trailer[8:8 + INSTANCE_LEN]
+    tag = trailer[8 + INSTANCE_LEN:]
+    want = request_tag(secret, run_id, node_id, sequence, instance, body)
+    if not hmac.compare_digest(tag, want):
+        return None
+    return OpenedRequest(body, sequence, instance, tag)
+
+
+def seal_reply(secret: bytes, req_tag: bytes, instance: bytes, body: bytes) -> bytes:
+    """The reply payload: `body` ‖ instance ‖ tag."""
+    return body + instance + reply_tag(secret, req_tag, instance, body)
+
+
+def open_reply(secret: bytes, req_tag: bytes, payload: bytes) -> tuple[bytes, bytes] | None:
+    """(body, instance) of a reply to the request tagged `req_tag`, or None unless it
+    was made with `secret` for that very request (the orchestrator's side; here for
+    the tests)."""
+    split = len(payload) - REPLY_TRAILER_LEN
+    if split < 0:
+        return None
+    body, instance, tag = payload[:split], payload[split:split + INSTANCE_LEN], \
+        payload[split + INSTANCE_LEN:]
+    if not hmac.compare_digest(tag, reply_tag(secret, req_tag, instance, body)):
+        return None
+    return body, instance
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What to do with one query: "serve" (`body`, and `tag`, which the reply
+    must cover), "ignore" (no reply at all; `why` for the debug log) or
+    "refused" (the request is for another instance of this node id: another
+    process serves it)."""
+
+    action: str
+    body: bytes = b""
+    tag: bytes = b""
+    why: str = ""
+
+
+class Guard:
+    """What a serving node knows of its run: the run, its own id and instance,
+    the run secret, and the last request sequence it accepted (as `Guard` of
+    schemas/src/link.rs)."""
+
+    def __init__(self, run_id: str, node_id: str, secret: bytes, instance: bytes | None = None):
+        if len(secret) != SECRET_LEN:
+            raise SecretError(f"a run secret has {SECRET_LEN} bytes, got {len(secret)}")
+        self.run_id = run_id
+        self.node_id = node_id
+        self.secret = bytes(secret)
+        self.instance = fresh_instance() if instance is None else bytes(instance)
+        if len(self.instance) != INSTANCE_LEN or self.instance == UNBOUND:
+            raise ValueError("an instance has 16 bytes, not all zero")
+        self.last_sequence: int | None = None
+
+    def judge(self, payload: bytes) -> Verdict:
+        opened = open_request(self.secret, self.run_id, self.node_id, payload)
+        if opened is None:
+            return Verdict("ignore", why="its authentication tag does not hold")
+        if self.last_sequence is not None and opened.sequence <= self.last_sequence:
+            return Verdict("ignore", why="it is a replay (its sequence number is not new)")
+        if opened.instance != UNBOUND and opened.instance != self.instance:
+            return Verdict("refused")
+        self.last_sequence = opened.sequence
+        return Verdict("serve", opened.body, opened.tag)
+
+    def seal(self, req_tag: bytes, body: bytes) -> bytes:
+        """The reply payload of this instance to the request tagged `req_tag`."""
+        return seal_reply(self.secret, req_tag, self.instance, body)
+
+    def refused_message(self) -> str:
+        return (f"refused: another node serves as `{self.node_id}` in run {self.run_id} "
+                "(a second node with an existing id)")

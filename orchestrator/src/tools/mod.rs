@@ -13,11 +13,13 @@
 //! | `contact.rs` | `railbridge contact`: contact tables, patches, sweeps |
 //! | `plot.rs` | `railbridge plot`: time histories of runs (drawing in `chart.rs`) |
 //! | `bench.rs` | `railbridge bench`: benchmarks that print figures |
+//! | `certs.rs` | throwaway TLS certificates (`bench link --tls`, tests) |
 //! | `conformance.rs` | `railbridge conformance`: an external node through the node contract |
 //! | `node.rs` | `railbridge node`: serve one node by hand |
 //! | `router.rs` | `railbridge router`: a zenoh router between nodes and the orchestrator |
 
 pub mod bench;
+pub mod certs;
 pub mod chart;
 pub mod conformance;
 pub mod contact;
