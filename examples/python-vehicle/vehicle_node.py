@@ -33,6 +33,9 @@ from model import Car, Integrator, ModelError, Support, wheelset_record
 from vehicle_file import VehicleFileError, parse as parse_vehicle_file
 
 KIND = "vehicle"
+# How long the orchestrator's liveliness token may be gone before the node gives up
+# (schemas::link::PRESENCE_GRACE).
+PRESENCE_GRACE_S = 3.0
 SOFTWARE = "railbridge python vehicle 0.1 (examples/python-vehicle)"
 WHEEL_LOADS = "wheel_loads"
 WHEELSET_KINEMATICS = "wheelset_kinematics"
@@ -284,6 +287,8 @@ class Host:
                 self.committed, self.trial = self.trial, None
                 self.phase = "committed"
                 return wire.reply_committed()
+            if phase == "committed" and self.phase_step == req.step:
+                return wire.reply_committed()  # a commit sent again (WIRE.md §6)
             raise Refused(f"commit of step {req.step} without a trial of that step "
                           f"(node state: {self._state()})")
         raise Refused(f"unexpected command {c}")
@@ -448,7 +453,10 @@ def serve(args) -> int:
     done = threading.Event()
     lock = threading.Lock()
     last = [time.monotonic()]
-    orchestrator = {"seen": False, "gone": False}
+    # When the orchestrator's token went (None: it is there). A link that breaks and
+    # comes back redeclares it within about a second: give up only after
+    # PRESENCE_GRACE_S (WIRE.md §1).
+    orchestrator = {"seen": False, "gone": None}
 
     def on_query(query):
         with lock:
@@ -469,9 +477,9 @@ def serve(args) -> int:
 
     def on_orchestrator(sample):
         if sample.kind == zenoh.SampleKind.PUT:
-            orchestrator["seen"] = True
+            orchestrator["seen"], orchestrator["gone"] = True, None
         else:
-            orchestrator["gone"] = True
+            orchestrator["gone"] = time.monotonic()
 
     # The queryable first, then the token: its appearance means the node is ready.
     queryable = session.declare_queryable(rpc_key(run, node), on_query)
@@ -481,7 +489,9 @@ def serve(args) -> int:
     code = 0
     try:
         while not done.wait(0.1):
-            if orchestrator["seen"] and orchestrator["gone"]:
+            gone = orchestrator["gone"]
+            if orchestrator["seen"] and gone is not None \
+                    and time.monotonic() - gone > PRESENCE_GRACE_S:
                 print(f"python vehicle `{node}`: the orchestrator of run `{run}` is gone",
                       file=sys.stderr)
                 code = 1

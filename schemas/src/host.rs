@@ -241,6 +241,11 @@ impl<P: Participant> Host<P> {
                 self.phase = Phase::Committed { step };
                 Ok(Reply::Committed)
             }
+            // A commit sent again (its first reply was lost on the way):
+            // the step is committed, nothing changes.
+            (Command::Commit, Phase::Committed { step: done }) if done == step => {
+                Ok(Reply::Committed)
+            }
             (Command::Commit, phase) => Err(format!(
                 "commit of step {step} without a trial of that step (node state: {phase:?})"
             )),
@@ -408,6 +413,22 @@ mod tests {
             "iteration 2 of step 2 rolls back to step 1"
         );
         assert!(h.advance(4, &u(1.0)).is_err(), "no skipping steps");
+    }
+
+    /// A commit sent again (its reply was lost with a broken link) is
+    /// acknowledged and changes nothing; a commit of another step is refused.
+    #[test]
+    fn a_commit_sent_again_is_acknowledged_and_changes_nothing() {
+        let mut h = ready();
+        assert_eq!(x(h.advance(1, &u(2.0))), 2.0);
+        h.commit(1).unwrap();
+        h.commit(1).expect("the same commit again");
+        assert!(h.commit(2).is_err(), "no trial of step 2");
+        assert_eq!(
+            x(h.advance(2, &u(1.0))),
+            3.0,
+            "from the state committed once"
+        );
     }
 
     #[test]

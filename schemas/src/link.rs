@@ -203,6 +203,17 @@ pub fn listening_endpoints(session: &Session) -> Vec<String> {
         .collect()
 }
 
+/// How many times the orchestrator sends a request again that zenoh closed
+/// without a reply while the node is not lost, before it reports the node lost.
+pub const MAX_RESENDS: u32 = 200;
+
+/// How long a liveliness token may be gone before its owner counts as lost:
+/// a link that breaks and comes back (zenoh reconnects a client by itself;
+/// seen with zenoh 1.10.2's TLS link, whose connection is sometimes reset in
+/// mid-run) redeclares the token within about a second. A node does not give
+/// up on its orchestrator, nor the orchestrator on a node, before this.
+pub const PRESENCE_GRACE: Duration = Duration::from_secs(3);
+
 /// How a node serves.
 #[derive(Debug, Clone)]
 pub struct ServeOptions {
@@ -476,8 +487,8 @@ fn answer<E: Endpoint>(
 /// orchestrator's. Declared after the node's queryable, so that the token's
 /// appearance means the node is ready.
 struct NodePresence {
-    /// (seen, gone) of the orchestrator's token.
-    orchestrator: Arc<Mutex<(bool, bool)>>,
+    /// Whether the orchestrator's token was seen, and since when it is gone.
+    orchestrator: Arc<Mutex<(bool, Option<Instant>)>>,
     _watch: zenoh::pubsub::Subscriber<()>,
     _token: zenoh::liveliness::LivelinessToken,
 }
@@ -489,7 +500,7 @@ impl NodePresence {
         node: &NodeId,
         instance: &Instance,
     ) -> Result<Self, LinkError> {
-        let orchestrator = Arc::new(Mutex::new((false, false)));
+        let orchestrator = Arc::new(Mutex::new((false, None)));
         let watch = orchestrator.clone();
         let _watch = session
             .liveliness()
@@ -498,8 +509,8 @@ impl NodePresence {
             .callback(move |sample| {
                 let mut w = watch.lock().unwrap_or_else(|p| p.into_inner());
                 match sample.kind() {
-                    SampleKind::Put => w.0 = true,
-                    SampleKind::Delete => w.1 = true,
+                    SampleKind::Put => *w = (true, None),
+                    SampleKind::Delete => w.1 = Some(Instant::now()),
                 }
             })
             .wait()
@@ -516,7 +527,8 @@ impl NodePresence {
         })
     }
 
-    /// Fails once the orchestrator has come and gone, or after the idle timeout.
+    /// Fails once the orchestrator has come and gone (for longer than
+    /// [`PRESENCE_GRACE`]), or after the idle timeout.
     fn check(
         &self,
         run: &RunId,
@@ -524,7 +536,7 @@ impl NodePresence {
         options: &ServeOptions,
     ) -> Result<(), LinkError> {
         let (seen, gone) = *self.orchestrator.lock().unwrap_or_else(|p| p.into_inner());
-        if seen && gone {
+        if seen && gone.is_some_and(|t| t.elapsed() > PRESENCE_GRACE) {
             return Err(LinkError::OrchestratorGone(run.clone()));
         }
         if last_request.elapsed() > options.idle_timeout {
@@ -543,7 +555,8 @@ impl NodePresence {
 #[derive(Debug, Default)]
 struct Presence {
     alive: std::collections::BTreeMap<NodeId, BTreeSet<Instance>>,
-    lost: BTreeSet<(NodeId, Instance)>,
+    /// Instances whose token vanished, and when.
+    lost: std::collections::BTreeMap<(NodeId, Instance), Instant>,
     bound: std::collections::BTreeMap<NodeId, Instance>,
 }
 
@@ -720,6 +733,10 @@ pub struct Orchestra {
 /// A request in flight to one node.
 pub struct Pending {
     node: NodeId,
+    /// The codec's bytes of the request (sealed anew when it is sent again).
+    body: Vec<u8>,
+    /// How many times it was sent again after ending without a reply.
+    resent: u32,
     /// The tag of the request, which its reply must cover.
     tag: auth::Tag,
     /// The instance the request is for ([`Instance::UNBOUND`]: the first to answer is bound).
@@ -764,7 +781,7 @@ impl Orchestra {
                         if let Some(a) = p.alive.get_mut(&node) {
                             a.remove(&instance);
                         }
-                        p.lost.insert((node, instance));
+                        p.lost.insert((node, instance), Instant::now());
                     }
                 }
             })
@@ -807,18 +824,22 @@ impl Orchestra {
         self.presence.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Whether `node` has been seen alive and then lost: once bound, its bound
-    /// instance's token vanished (and a look-up confirms it is not there: a
-    /// stranger's token of the same key that comes and goes changes nothing);
-    /// before, every instance seen is gone.
+    /// Whether `node` has been seen alive and then lost for longer than
+    /// [`PRESENCE_GRACE`]: once bound, its bound instance's token vanished (and
+    /// a look-up confirms it is not there: a stranger's token of the same key
+    /// that comes and goes changes nothing); before, every instance seen is gone.
     pub fn is_lost(&self, node: &NodeId) -> bool {
+        let long_gone = |t: &Instant| t.elapsed() > PRESENCE_GRACE;
         let (bound, lost) = {
             let p = self.presence();
             match p.bound.get(node) {
-                Some(b) => (Some(*b), p.lost.contains(&(node.clone(), *b))),
+                Some(b) => (
+                    Some(*b),
+                    p.lost.get(&(node.clone(), *b)).is_some_and(long_gone),
+                ),
                 None => (
                     None,
-                    !p.is_up(node) && p.lost.iter().any(|(n, _)| n == node),
+                    !p.is_up(node) && p.lost.iter().any(|((n, _), t)| n == node && long_gone(t)),
                 ),
             }
         };
@@ -919,12 +940,18 @@ impl Orchestra {
                 .map_err(z)?;
             queriers.insert(node.clone(), querier);
         }
+        drop(queriers);
+        self.dispatch(node, codec::encode(request), 0)
+    }
+
+    /// Seals `body` for `node` with a fresh sequence number and sends it.
+    fn dispatch(&self, node: &NodeId, body: Vec<u8>, resent: u32) -> Result<Pending, LinkError> {
         let instance = self.bound_instance(node).unwrap_or(Instance::UNBOUND);
         let sequence = self
             .sequence
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
             + 1;
-        let mut payload = codec::encode(request);
+        let mut payload = body.clone();
         let tag = auth::seal_request(
             &self.secret,
             &self.run,
@@ -933,9 +960,12 @@ impl Orchestra {
             &instance,
             &mut payload,
         );
+        let queriers = self.queriers.lock().unwrap_or_else(|e| e.into_inner());
         let replies = queriers[node].get().payload(payload).wait().map_err(z)?;
         Ok(Pending {
             node: node.clone(),
+            body,
+            resent,
             tag,
             instance,
             replies,
@@ -1004,7 +1034,7 @@ impl Orchestra {
     /// after `timeout`. Replies that are not the node's are skipped.
     pub fn receive(
         &self,
-        pending: Pending,
+        mut pending: Pending,
         timeout: Duration,
         watchdog: &mut dyn FnMut() -> Result<(), LinkError>,
     ) -> Result<Reply, LinkError> {
@@ -1026,6 +1056,22 @@ impl Orchestra {
                     continue;
                 }
                 Ok(None) => {}
+                Err(_) if pending.resent < MAX_RESENDS && !self.is_lost(&pending.node) => {
+                    // zenoh closed the query without a reply although the node is
+                    // alive (seen over TLS: the query never reached the node's
+                    // queryable). Every request may be repeated (WIRE.md §6: an
+                    // Advance is a pure function of the committed state, a repeated
+                    // Commit of the committed step is answered `Committed`), so it
+                    // is sent again, sealed anew.
+                    tracing::debug!(node = %pending.node, resent = pending.resent + 1, "a request ended without a reply: sent again");
+                    watchdog()?;
+                    // A broken link takes about a second to come back: back off
+                    // to 20 ms between attempts.
+                    std::thread::sleep(Duration::from_millis(u64::from(pending.resent.min(20))));
+                    let body = std::mem::take(&mut pending.body);
+                    pending = self.dispatch(&pending.node, body, pending.resent + 1)?;
+                    continue;
+                }
                 Err(_) => {
                     return Err(LinkError::NodeLost {
                         node: pending.node.clone(),

@@ -6,6 +6,7 @@
 
 use nalgebra::{Matrix2, SymmetricEigen, Vector2};
 use std::path::{Path, PathBuf};
+pub mod netns;
 
 /// The `railbridge` binary of this build: `$RAILBRIDGE_BIN`, or `railbridge`
 /// next to the test executable's directory (`target/<profile>/`).

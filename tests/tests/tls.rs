@@ -91,7 +91,7 @@ fn the_right_certificate_joins_and_matches_plain_tcp() {
         command.iter().any(|a| a.starts_with("tls/127.0.0.1:")),
         "the printed endpoint is a tls/ one: {command:?}"
     );
-    let mut child = Command::new(railbridge_bin())
+    let child = Command::new(railbridge_bin())
         .arg("node")
         .args(with_tls(&command, Some(&node)))
         .stderr(Stdio::piped())

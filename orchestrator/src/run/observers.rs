@@ -182,6 +182,11 @@ pub struct Summary {
     pub round_trips: u64,
     /// Wall time so far, s.
     pub wall_time_s: f64,
+    /// Wall time of the steps alone, from the committed initial state to the
+    /// last step written, s (no placement, handshake or initialization).
+    pub loop_wall_time_s: f64,
+    /// Simulated time reached / `loop_wall_time_s`: above 1, faster than real time.
+    pub real_time_factor: f64,
     /// Wall time per coupling iteration, µs.
     pub wall_time_per_iteration_us: f64,
     /// The error that stopped the run, if any.
@@ -197,6 +202,8 @@ pub struct SummaryJson {
     /// The figures.
     pub summary: Summary,
     started: Instant,
+    /// When the initial state was reported (the steps start).
+    loop_started: Option<Instant>,
     last_write: Instant,
     finished: bool,
 }
@@ -228,11 +235,14 @@ impl SummaryJson {
                 steps_not_converged: 0,
                 round_trips: 0,
                 wall_time_s: 0.0,
+                loop_wall_time_s: 0.0,
+                real_time_factor: 0.0,
                 wall_time_per_iteration_us: 0.0,
                 error: None,
                 facts: Default::default(),
             },
             started: Instant::now(),
+            loop_started: None,
             last_write: Instant::now(),
             finished: false,
         }
@@ -240,6 +250,13 @@ impl SummaryJson {
 
     fn write(&mut self) -> anyhow::Result<()> {
         self.summary.wall_time_s = self.started.elapsed().as_secs_f64();
+        if let Some(t) = self.loop_started {
+            let s = &mut self.summary;
+            s.loop_wall_time_s = t.elapsed().as_secs_f64();
+            if s.loop_wall_time_s > 0.0 {
+                s.real_time_factor = s.time_reached_s / s.loop_wall_time_s;
+            }
+        }
         if self.summary.iterations_total > 0 {
             self.summary.wall_time_per_iteration_us =
                 self.summary.wall_time_s * 1e6 / self.summary.iterations_total as f64;
@@ -276,6 +293,9 @@ impl Observer for SummaryJson {
     }
 
     fn on_step(&mut self, row: &StepRow) -> anyhow::Result<()> {
+        if row.step == 0 {
+            self.loop_started = Some(Instant::now());
+        }
         let s = &mut self.summary;
         s.iterations_total += u64::from(row.iterations);
         s.round_trips += u64::from(row.round_trips);

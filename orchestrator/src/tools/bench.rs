@@ -7,7 +7,10 @@
 //!   sent, then both replies awaited: the transport pattern of one
 //!   parallel-implicit iteration, with no protocol);
 //! - the wall time per coupling iteration of the two-mass oscillator in the
-//!   spawned and in-process placements, for both coupling schemes.
+//!   spawned and in-process placements, for both coupling schemes;
+//! - the cost of TLS with mutual authentication per coupling iteration: the
+//!   spawned oscillator over plain TCP and over TLS, runs interleaved, as a
+//!   ratio (certificates made for the occasion).
 //!
 //! Round-trip latency on a virtual machine moves by a factor of 3 with the
 //! machine's load (CPU idle states), so every coupled run is bracketed by a
@@ -461,6 +464,7 @@ fn link_bench(
                 println!("{line}");
             }
         }
+        tls_cost(&dir, steps, spin_wait, repeat)?;
         let _ = std::fs::remove_dir_all(&dir);
         println!();
         println!(
@@ -476,6 +480,78 @@ fn link_bench(
     }
     let _ = server.join();
     result
+}
+
+/// The cost of TLS per coupling iteration: the spawned serial-implicit
+/// oscillator over plain TCP and over zenoh's TLS transport with mutual
+/// authentication (certificates made for the occasion), runs interleaved so
+/// that both see the same machine, and the median of the pairwise ratios.
+fn tls_cost(
+    dir: &std::path::Path,
+    steps: u64,
+    spin_wait: Duration,
+    repeat: usize,
+) -> anyhow::Result<()> {
+    println!();
+    println!(
+        "TLS (mutual authentication) against plain TCP, spawned serial-implicit oscillator, \
+         runs interleaved, wall time per coupling iteration (loop only):"
+    );
+    let ca = super::certs::TestCa::new(&dir.join("pki"), "bench")?;
+    let files = ca.issue("orchestrator", &["localhost", "127.0.0.1"])?;
+    let case_path = dir.join("bench-tls.toml");
+    std::fs::write(
+        &case_path,
+        oscillator_case(steps, "serial-implicit", "own", spin_wait),
+    )?;
+    // Each run is a `railbridge run` of its own: in one process, a plain-TCP
+    // zenoh session opened after a TLS one was seen to lose a query now and
+    // then (zenoh 1.10.2), and one run per process is how runs are made anyway.
+    let per_iteration = |tls: bool, i: usize| -> anyhow::Result<f64> {
+        let out = dir.join(format!("out-tls-{tls}-{i}"));
+        let mut cmd = std::process::Command::new(std::env::current_exe()?);
+        cmd.arg("run")
+            .arg(&case_path)
+            .arg("--out")
+            .arg(&out)
+            .args(["--placement", "spawned"]);
+        if tls {
+            cmd.args(["--listen", "tls/127.0.0.1:0"])
+                .arg("--tls-ca")
+                .arg(&files.ca_file)
+                .arg("--tls-cert")
+                .arg(&files.cert_file)
+                .arg("--tls-key")
+                .arg(&files.key_file);
+        }
+        let status = cmd.stdin(Stdio::null()).stdout(Stdio::null()).status()?;
+        anyhow::ensure!(
+            status.success(),
+            "the benchmark run {} failed",
+            out.display()
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json"))?)?;
+        let wall = summary["loop_wall_time_s"].as_f64().unwrap_or(f64::NAN);
+        let iterations = summary["iterations_total"].as_f64().unwrap_or(f64::NAN);
+        Ok(wall * 1e6 / iterations)
+    };
+    let mut ratios = Vec::new();
+    for i in 0..repeat.max(3) {
+        let tcp = per_iteration(false, i)?;
+        let tls = per_iteration(true, i)?;
+        println!(
+            "  tcp {tcp:>8.1} µs/iteration   tls {tls:>8.1} µs/iteration   ratio {:.3}",
+            tls / tcp
+        );
+        ratios.push(tls / tcp);
+    }
+    println!(
+        "  median ratio TLS / TCP per coupling iteration: {:.3} ({} pairs)",
+        median(&mut ratios),
+        ratios.len()
+    );
+    Ok(())
 }
 
 /// The per-iteration ratios of one (scheme, placement) over the repetitions.
