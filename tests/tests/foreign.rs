@@ -238,3 +238,61 @@ fn foreign_traffic_changes_nothing_and_a_second_node_is_refused() {
     );
     eprintln!("{attacks} rounds of foreign traffic; timeseries.csv byte-identical");
 }
+
+/// Two processes that come with the same node id before the run starts: the
+/// one that answers the handshake first serves the run, the other is refused
+/// and named (by the orchestrator, and by itself when the next request is
+/// not for it), and the run gives the same bytes as with one.
+#[test]
+fn two_nodes_with_the_same_id_at_the_start_the_first_serves_the_second_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("case.toml");
+    std::fs::write(
+        &case,
+        oscillator_case(&OSC, 0.001, 0.3, 0.0, STRICT_COUPLING),
+    )
+    .unwrap();
+    let reference = dir.path().join("alone");
+    run_case_ok(&case, &reference, &[]);
+    let want = std::fs::read(reference.join("timeseries.csv")).unwrap();
+    let out = dir.path().join("twice");
+    let run = ExternalRun::start(&case, &out, &["--external", "mass2"]);
+    let command = run.commands(1, Duration::from_secs(20)).remove(0);
+    let twins: Vec<_> = (0..2)
+        .map(|_| {
+            Process::new(railbridge_bin())
+                .arg("node")
+                .args(&command)
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let (status, log, _) = run.wait(Duration::from_secs(60));
+    let outputs: Vec<_> = twins
+        .into_iter()
+        .map(|c| c.wait_with_output().unwrap())
+        .collect();
+    assert!(status.success(), "{log}");
+    let refused: Vec<String> = outputs
+        .iter()
+        .filter(|o| !o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stderr).into_owned())
+        .collect();
+    assert_eq!(
+        outputs.iter().filter(|o| o.status.success()).count(),
+        1,
+        "exactly one mass2 served the run: {refused:?}"
+    );
+    assert!(
+        refused.len() == 1 && refused[0].contains("refused: another node serves as `mass2`"),
+        "{refused:?}"
+    );
+    assert!(log.contains("refused a second node `mass2`"), "{log}");
+    let got = std::fs::read(out.join("timeseries.csv")).unwrap();
+    assert!(
+        got == want,
+        "the run with two mass2 differs from the run with one"
+    );
+}
