@@ -972,6 +972,52 @@ impl Orchestra {
         })
     }
 
+    /// `request` for `node`, sealed with the run secret and the given
+    /// sequence number (an old one makes a replay): for `railbridge conformance`.
+    pub fn sealed_with_sequence(&self, node: &NodeId, request: &Request, sequence: u64) -> Vec<u8> {
+        let instance = self.bound_instance(node).unwrap_or(Instance::UNBOUND);
+        let mut payload = codec::encode(request);
+        auth::seal_request(
+            &self.secret,
+            &self.run,
+            node,
+            sequence,
+            &instance,
+            &mut payload,
+        );
+        payload
+    }
+
+    /// Sends `payload` as it is to `node`'s key and counts the replies that
+    /// come within `wait`: for `railbridge conformance`, which checks that a
+    /// node answers nothing that is not sealed for it (WIRE.md §3a).
+    pub fn probe(
+        &self,
+        node: &NodeId,
+        payload: Vec<u8>,
+        wait: Duration,
+    ) -> Result<usize, LinkError> {
+        let replies = self
+            .session
+            .get(keys::node_rpc(&self.run, node))
+            .payload(payload)
+            .target(QueryTarget::All)
+            .consolidation(ConsolidationMode::None)
+            .timeout(wait)
+            .wait()
+            .map_err(z)?;
+        let deadline = Instant::now() + wait + Duration::from_millis(100);
+        let mut n = 0;
+        while let Ok(Some(r)) =
+            replies.recv_timeout(deadline.saturating_duration_since(Instant::now()))
+        {
+            if r.result().is_ok() {
+                n += 1;
+            }
+        }
+        Ok(n)
+    }
+
     /// The reply of `pending` in `reply`, if it is the node's: sealed with the
     /// run secret for this very request, by the node's bound instance (binding
     /// the node to the instance that answered, when it was not bound yet).

@@ -80,7 +80,7 @@ fn line<'a>(lines: &'a [String], name: &str) -> &'a str {
         .unwrap_or_else(|| panic!("no `{name}` line in {lines:?}"))
 }
 
-const CHECKS: [&str; 9] = [
+const CHECKS: [&str; 10] = [
     "handshake",
     "configure",
     "ports",
@@ -89,6 +89,7 @@ const CHECKS: [&str; 9] = [
     "rollback",
     "commit",
     "bad",
+    "strangers",
     "shutdown",
 ];
 

@@ -23,7 +23,11 @@
 //! 8. `bad inputs` — a port of the wrong length, a NaN, a missing port and an
 //!    `Advance` out of sequence are each answered with `Failed`, and leave the
 //!    committed state as it was (the next good `Advance` answers as before);
-//! 9. `shutdown` — it acknowledges the shutdown.
+//! 9. `strangers` — it answers nothing that is not sealed for it (WIRE.md
+//!    §3a): garbage bytes, a `Shutdown` sealed with another secret, and a
+//!    `Shutdown` sealed with the run's secret but an old sequence number (a
+//!    replay) each get no reply within 0.3 s;
+//! 10. `shutdown` — it acknowledges the shutdown (so it obeyed none of those).
 //!
 //! Exit code 0 only if every check holds; 1 otherwise (2 for a bad case).
 
@@ -52,7 +56,8 @@ use std::time::Duration;
     long_about = "Puts an external node through the node contract of schemas/WIRE.md: handshake and \
 schema version, configuration with the parameters its kind has in CASE, the ports of WIRE.md §7, \
 initialization (first with all-zero inputs), steps, rollback (a repeated Advance answered \
-byte-identically), commit, bad inputs refused with Failed, shutdown. One line per check; exit code 0 \
+byte-identically), commit, bad inputs refused with Failed, no reply to what is not sealed with the \
+run secret (garbage, another secret, a replay), shutdown. One line per check; exit code 0 \
 only if all hold.\n\nThe command prints, on stdout, one line starting with `railbridge node ` whose \
 arguments start the node (as `railbridge run --external` does) and waits for it. Example:\n  \
 railbridge conformance vehicle --case cases/viaduct-gust.toml\n  \
@@ -83,6 +88,45 @@ fn seconds(text: &str) -> Result<f64, String> {
         Ok(s) if s.is_finite() && s > 0.0 && s <= 1e6 => Ok(s),
         _ => Err(format!("expected seconds, 0 < S ≤ 1e6, got `{text}`")),
     }
+}
+
+/// Check 9: what is not sealed for the node gets no reply.
+fn strangers(orchestra: &Orchestra, node: &NodeId) -> Result<String, String> {
+    let shutdown = Request {
+        step: 0,
+        iteration: 0,
+        time_s: 0.0,
+        command: Cmd::Shutdown,
+    };
+    let mut forged = railbridge_schemas::codec::encode(&shutdown);
+    railbridge_schemas::auth::seal_request(
+        &railbridge_schemas::auth::RunSecret::fresh(),
+        orchestra.run(),
+        node,
+        u64::MAX,
+        &railbridge_schemas::auth::Instance::UNBOUND,
+        &mut forged,
+    );
+    let probes = [
+        ("garbage bytes", b"\x00\xffnot a request".to_vec()),
+        ("a Shutdown sealed with another secret", forged),
+        (
+            "a replayed Shutdown (sequence 1)",
+            orchestra.sealed_with_sequence(node, &shutdown, 1),
+        ),
+    ];
+    for (what, payload) in probes {
+        match orchestra.probe(node, payload, Duration::from_millis(300)) {
+            Ok(0) => {}
+            Ok(n) => {
+                return Err(format!(
+                    "{what}: answered ({n} replies); it must be ignored"
+                ));
+            }
+            Err(e) => return Err(format!("{what}: {e}")),
+        }
+    }
+    Ok("no reply to garbage, another secret or a replay".into())
 }
 
 /// A node behind the orchestrator's link, as an [`Endpoint`]: each request
@@ -360,7 +404,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         timeout,
     };
     let mut h = NodeHarness::over(remote, spec.id.clone());
-    let checks = conduct(&mut h, &args.kind, &case, &spec, &reference);
+    let mut strangers = || strangers(&orchestra, &spec.id);
+    let checks = conduct(&mut h, &args.kind, &case, &spec, &reference, &mut strangers);
     let mut failed = 0;
     for c in &checks {
         match &c.result {
@@ -390,6 +435,7 @@ fn conduct<E: Endpoint>(
     case: &Case,
     spec: &crate::problems::NodeSpec,
     reference: &Reference,
+    strangers: &mut dyn FnMut() -> Result<String, String>,
 ) -> Vec<Check> {
     let mut checks = Vec::new();
     let mut check = |name, result: Result<String, String>| {
@@ -573,6 +619,7 @@ fn conduct<E: Endpoint>(
             .map(|()| format!("refused: {}; the committed state stayed", v.join(", ")))
     });
     check("bad inputs", bad_inputs);
+    check("strangers", strangers());
     check(
         "shutdown",
         h.shutdown()
