@@ -951,15 +951,7 @@ impl Orchestra {
             .sequence
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
             + 1;
-        let mut payload = body.clone();
-        let tag = auth::seal_request(
-            &self.secret,
-            &self.run,
-            node,
-            sequence,
-            &instance,
-            &mut payload,
-        );
+        let (payload, tag) = self.seal(node, sequence, &instance, body.clone());
         let queriers = self.queriers.lock().unwrap_or_else(|e| e.into_inner());
         let replies = queriers[node].get().payload(payload).wait().map_err(z)?;
         Ok(Pending {
@@ -976,16 +968,20 @@ impl Orchestra {
     /// sequence number (an old one makes a replay): for `railbridge conformance`.
     pub fn sealed_with_sequence(&self, node: &NodeId, request: &Request, sequence: u64) -> Vec<u8> {
         let instance = self.bound_instance(node).unwrap_or(Instance::UNBOUND);
-        let mut payload = codec::encode(request);
-        auth::seal_request(
-            &self.secret,
-            &self.run,
-            node,
-            sequence,
-            &instance,
-            &mut payload,
-        );
-        payload
+        self.seal(node, sequence, &instance, codec::encode(request))
+            .0
+    }
+
+    /// `body` with its request trailer for `node`, and the tag.
+    fn seal(
+        &self,
+        node: &NodeId,
+        sequence: u64,
+        instance: &Instance,
+        mut body: Vec<u8>,
+    ) -> (Vec<u8>, auth::Tag) {
+        let tag = auth::seal_request(&self.secret, &self.run, node, sequence, instance, &mut body);
+        (body, tag)
     }
 
     /// Sends `payload` as it is to `node`'s key and counts the replies that

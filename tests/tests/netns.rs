@@ -256,11 +256,27 @@ fn viaduct_across_hosts() {
     if !netns_or_skip("viaduct_across_hosts") {
         return;
     }
+    let (t_loop, t_dist, s) = viaduct_on_four_hosts("via", Via::Printed);
+    eprintln!(
+        "netns viaduct_across_hosts: loopback {:.2} s, across hosts {:.2} s ({} round trips)",
+        secs(t_loop),
+        secs(t_dist),
+        s["round_trips"]
+    );
+}
+
+/// The viaduct case (1 s) on loopback and then with the orchestrator and
+/// the bridge, vehicle and contact nodes on four hosts of one switched
+/// subnet (namespaces tagged `tag`), the nodes reaching the orchestrator
+/// `via` the printed endpoint or a delaying relay; `timeseries.csv` byte for
+/// byte the same. The wall times of both runs and the distributed run's
+/// summary.
+fn viaduct_on_four_hosts(tag: &str, via: Via) -> (Duration, Duration, serde_json::Value) {
     let dir = scratch();
     let case = viaduct_case(dir.path());
     let reference = dir.path().join("loopback");
     let t_loop = loopback(&case, &reference);
-    let net = NetNs::switched("via", &["orch", "bridge", "vehicle", "contact"]);
+    let net = NetNs::switched(tag, &["orch", "bridge", "vehicle", "contact"]);
     let out = dir.path().join("distributed");
     let listen = format!("tcp/{}:0", net.addr("orch"));
     let t_dist = distributed(
@@ -269,17 +285,12 @@ fn viaduct_across_hosts() {
         &out,
         &["--placement", "external", "--listen", &listen],
         &["bridge", "vehicle", "contact"],
-        Via::Printed,
+        via,
     );
-    assert_same_timeseries(&reference, &out, "viaduct across hosts");
+    assert_same_timeseries(&reference, &out, &format!("viaduct across hosts ({tag})"));
     let s = summary(&out);
     assert_eq!(s["steps_completed"], 1000, "{s}");
-    eprintln!(
-        "netns viaduct_across_hosts: loopback {:.2} s, across hosts {:.2} s ({} round trips)",
-        secs(t_loop),
-        secs(t_dist),
-        s["round_trips"]
-    );
+    (t_loop, t_dist, s)
 }
 
 /// Reference: the loopback run, byte for byte. The viaduct case (1 s) with
@@ -385,48 +396,19 @@ fn viaduct_with_latency() {
     if !netns_or_skip("viaduct_with_latency") {
         return;
     }
-    let dir = scratch();
-    let case = viaduct_case(dir.path());
-    let reference = dir.path().join("loopback");
-    let t_loop = loopback(&case, &reference);
-    let net = NetNs::switched("lat", &["orch", "bridge", "vehicle", "contact"]);
-    let out = dir.path().join("delayed");
-    let listen = format!("tcp/{}:0", net.addr("orch"));
-    let t_delayed = distributed(
-        &net,
-        &case,
-        &out,
-        &["--placement", "external", "--listen", &listen],
-        &["bridge", "vehicle", "contact"],
-        Via::Relay { delay_ms: DELAY_MS },
-    );
-    assert_same_timeseries(&reference, &out, "viaduct with latency");
-    let s = summary(&out);
-    let (round_trips, counted) = match s["round_trips"].as_u64() {
-        Some(n) => (n, "summary.json round_trips".to_string()),
-        None => {
-            // Serial-implicit on the viaduct: two sequential exchanges per
-            // coupling iteration (vehicle and bridge together, then contact).
-            let it = s["iterations_total"]
-                .as_u64()
-                .unwrap_or_else(|| panic!("no round_trips nor iterations_total: {s}"));
-            (
-                2 * it,
-                format!(
-                    "no round_trips in summary.json: iterations_total {it} × 2 sequential exchanges"
-                ),
-            )
-        }
-    };
+    let (t_loop, t_delayed, s) = viaduct_on_four_hosts("lat", Via::Relay { delay_ms: DELAY_MS });
+    let round_trips = s["round_trips"]
+        .as_u64()
+        .unwrap_or_else(|| panic!("no round_trips in summary.json: {s}"));
     let delay = Duration::from_millis(u64::from(DELAY_MS));
-    // The coupling loop's own wall time where the summary has it (it leaves
-    // out starting up), else the whole run's.
-    let wall = s["wall_time_s"]
-        .as_f64()
-        .map(Duration::from_secs_f64)
-        .unwrap_or(t_delayed);
+    // The coupling loop's own wall time (it leaves out starting up).
+    let wall = Duration::from_secs_f64(
+        s["loop_wall_time_s"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("no loop_wall_time_s in summary.json: {s}")),
+    );
     eprintln!(
-        "netns viaduct_with_latency: loopback {:.2} s; delayed {:.2} s (coupling loop {:.2} s) against round trips × 2 × delay = {round_trips} × 2 × {DELAY_MS} ms = {:.2} s ({counted})",
+        "netns viaduct_with_latency: loopback {:.2} s; delayed {:.2} s (coupling loop {:.2} s) against round trips × 2 × delay = {round_trips} × 2 × {DELAY_MS} ms = {:.2} s",
         secs(t_loop),
         secs(t_delayed),
         secs(wall),
