@@ -149,6 +149,16 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e)
+            if e.downcast_ref::<railbridge::run::interrupt::Interrupted>()
+                .is_some() =>
+        {
+            let i = e
+                .downcast_ref::<railbridge::run::interrupt::Interrupted>()
+                .expect("checked");
+            eprintln!("railbridge: {i}");
+            ExitCode::from(128 + i.signal as u8)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             if railbridge::input::is_input_error(&e) {
@@ -161,6 +171,8 @@ fn main() -> ExitCode {
 }
 
 fn run(a: RunArgs) -> anyhow::Result<()> {
+    // Ctrl-C or SIGTERM: stop after the step in progress (run::interrupt).
+    railbridge::run::interrupt::install();
     let opts = railbridge::run::RunOptions {
         case_path: a.case,
         out_dir: a.out.clone(),

@@ -19,7 +19,9 @@ pub struct LoopStats {
 
 /// Initializes, runs `info.steps_planned` steps of `time_step_s`, commits
 /// the last one, and tells `observers` of the start, each step and the end
-/// (also when a step fails).
+/// (also when a step fails). After SIGINT or SIGTERM
+/// ([`super::interrupt`]) it stops at the end of the step in progress,
+/// commits it and returns [`super::interrupt::Interrupted`].
 pub fn execute(
     coupler: &mut Coupler,
     bus: &mut dyn Bus,
@@ -34,7 +36,14 @@ pub fn execute(
     let steps = info.steps_planned;
     let mut iterations = 0u64;
     let mut outcome = Ok(());
+    let mut interrupted = None;
     for step in 0..=steps {
+        if step > 0
+            && let Some(signal) = super::interrupt::requested()
+        {
+            interrupted = Some((signal, step - 1));
+            break;
+        }
         let t_n = step.saturating_sub(1) as f64 * time_step_s;
         let report = if step == 0 {
             coupler.initialize(bus, 0.0)
@@ -71,14 +80,29 @@ pub fn execute(
             Err(anyhow::Error::new(e)
                 .context(format!("run {}: committing the last step", info.run_id)));
     }
-    let end = match &outcome {
-        Ok(()) => Outcome::Completed,
-        Err(e) => Outcome::Failed(format!("{e:#}")),
+    let end = match (&outcome, interrupted) {
+        (Ok(()), None) => Outcome::Completed,
+        (Ok(()), Some((signal, step))) => Outcome::Interrupted {
+            signal: super::interrupt::name(signal),
+            step,
+        },
+        (Err(e), _) => Outcome::Failed(format!("{e:#}")),
     };
     for o in observers.iter_mut() {
         o.on_finish(&end)?;
     }
-    outcome.map(|()| LoopStats {
+    outcome?;
+    if let Some((signal, step)) = interrupted {
+        return Err(super::interrupt::Interrupted {
+            signal,
+            run_id: info.run_id.clone(),
+            step,
+            time_s: step as f64 * time_step_s,
+            out: String::new(),
+        }
+        .into());
+    }
+    Ok(LoopStats {
         steps,
         iterations,
         wall_s: start.elapsed().as_secs_f64(),

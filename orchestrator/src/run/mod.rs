@@ -8,6 +8,7 @@
 //! | [`executor`] | the step loop over the coupling engine ([`crate::coupling`]), with observers |
 //! | [`observers`] | `timeseries.csv`, `summary.json`, the progress bar, tracing |
 //! | [`record`] | `--record DIR`: every exchange of every node, for replay |
+//! | [`interrupt`] | SIGINT/SIGTERM: stop after the step in progress, record `interrupted` |
 //!
 //! A run is: read the case → plan the problem (cheap: `crate::problems`) →
 //! place the nodes and wait for them → handshake → configure → the steps →
@@ -15,6 +16,7 @@
 
 pub mod case;
 pub mod executor;
+pub mod interrupt;
 pub mod observers;
 pub mod placement;
 pub mod record;
@@ -316,14 +318,21 @@ pub fn run_with(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunSta
     )
     .and_then(|mut session| {
         let result = planned.drive(&mut session.bus(), &mut summary);
-        let closed = session.close(result.is_ok());
+        let interrupted = result
+            .as_ref()
+            .is_err_and(|e| e.downcast_ref::<interrupt::Interrupted>().is_some());
+        // An interrupted run stopped cleanly: its nodes are shut down and waited for.
+        let closed = session.close(result.is_ok() || interrupted);
         let stats = result?;
         closed?;
         Ok(stats)
     });
     let stats = match result {
         Ok(stats) => stats,
-        Err(e) => {
+        Err(mut e) => {
+            if let Some(i) = e.downcast_mut::<interrupt::Interrupted>() {
+                i.out = opts.out_dir.display().to_string();
+            }
             if !summary.finished() {
                 summary.on_finish(&observers::Outcome::Failed(format!("{e:#}")))?;
             }

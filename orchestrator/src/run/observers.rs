@@ -73,6 +73,13 @@ pub enum Outcome {
     Completed,
     /// Stopped by an error.
     Failed(String),
+    /// Stopped by SIGINT or SIGTERM after a committed step.
+    Interrupted {
+        /// The signal's name.
+        signal: &'static str,
+        /// The last step committed.
+        step: u64,
+    },
 }
 
 /// Writes `timeseries.csv`: `t,<monitors…>,iterations,residual`.
@@ -148,7 +155,7 @@ impl Observer for TimeseriesCsv {
 /// The headline figures of a run, as written to `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
-    /// `running`, `completed` or `failed`.
+    /// `running`, `completed`, `failed` or `interrupted` (SIGINT or SIGTERM).
     pub status: String,
     /// Whether every planned step was done.
     pub completed: bool,
@@ -322,6 +329,12 @@ impl Observer for SummaryJson {
                 s.completed = true;
                 s.partial = false;
             }
+            Outcome::Interrupted { signal, step } => {
+                s.status = "interrupted".into();
+                s.completed = false;
+                s.partial = true;
+                s.error = Some(format!("interrupted by {signal} after step {step}"));
+            }
             Outcome::Failed(e) => {
                 s.status = "failed".into();
                 s.completed = false;
@@ -400,6 +413,9 @@ impl Observer for Tracing {
         match outcome {
             Outcome::Completed => tracing::info!(run = %self.run_id, "run completed"),
             Outcome::Failed(e) => tracing::info!(run = %self.run_id, error = %e, "run failed"),
+            Outcome::Interrupted { signal, step } => {
+                tracing::info!(run = %self.run_id, signal, step, "run interrupted")
+            }
         }
         Ok(())
     }

@@ -322,6 +322,12 @@ impl Placed {
                         .stdout(Stdio::null())
                         .stderr(Stdio::piped());
                     set_parent_death_signal(&mut cmd);
+                    // A process group of its own: Ctrl-C on the terminal reaches the
+                    // orchestrator only, which stops after the step and shuts the node down.
+                    {
+                        use std::os::unix::process::CommandExt;
+                        cmd.process_group(0);
+                    }
                     let mut child = cmd
                         .spawn()
                         .map_err(|e| anyhow::anyhow!("cannot start node `{}`: {e}", spec.id))?;
