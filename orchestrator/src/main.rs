@@ -31,9 +31,15 @@ all|any, acceleration { kind = none | constant | aitken | iqn-ils }, predictor c
 struct RunArgs {
     /// The case file (TOML), e.g. cases/viaduct-gust.toml.
     case: PathBuf,
-    /// Output directory for timeseries.csv and summary.json.
+    /// Output directory for timeseries.csv and summary.json. One that holds an earlier run's
+    /// results is refused (exit 2) unless --force.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Replace the results of an earlier run in --out: the new run writes beside them
+    /// (OUT.partial-RUNID) and takes their place once it has completed; until then, and if it
+    /// fails, they stay as they are.
+    #[arg(long)]
+    force: bool,
     /// Where the nodes run (overrides the case's [placement] mode).
     #[arg(long, value_enum)]
     placement: Option<PlacementMode>,
@@ -192,6 +198,7 @@ fn run(a: RunArgs) -> anyhow::Result<()> {
         progress: true,
         record: a.record,
         external: a.external,
+        force: a.force,
     };
     let stats = railbridge::run::run(&opts)?;
     eprintln!(

@@ -60,6 +60,9 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     /// Nodes (by id) to make external, besides the case's `placement.external`.
     pub external: Vec<String>,
+    /// Replace the results of an earlier run in `out_dir` (once the new run
+    /// has completed; until then they stay as they are).
+    pub force: bool,
 }
 
 impl RunOptions {
@@ -76,6 +79,7 @@ impl RunOptions {
             progress: false,
             record: None,
             external: Vec::new(),
+            force: false,
         }
     }
 }
@@ -283,12 +287,9 @@ pub fn run_with(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunSta
         )
     })?;
     let run_id = opts.run_id.clone().unwrap_or_else(RunId::fresh);
-    std::fs::create_dir_all(&opts.out_dir).with_context(|| {
-        format!(
-            "cannot create the output directory {}",
-            opts.out_dir.display()
-        )
-    })?;
+    let work = work_dir(opts, &run_id)?;
+    std::fs::create_dir_all(&work)
+        .with_context(|| format!("cannot create the output directory {}", work.display()))?;
     let info = RunInfo {
         run_id: run_id.to_string(),
         case: opts.case_path.display().to_string(),
@@ -298,13 +299,14 @@ pub fn run_with(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunSta
         columns: Vec::new(),
         facts: plan.facts.clone(),
     };
-    let mut summary = SummaryJson::new(&opts.out_dir.join("summary.json"));
+    let mut summary = SummaryJson::new(&work.join("summary.json"));
     summary.on_start(&info)?;
     let planned = Planned {
         case: &case,
         opts,
         plan: &plan,
         run_id: &run_id,
+        out: &work,
         info,
     };
     let result = session::Session::open(
@@ -331,14 +333,24 @@ pub fn run_with(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunSta
         Ok(stats) => stats,
         Err(mut e) => {
             if let Some(i) = e.downcast_mut::<interrupt::Interrupted>() {
-                i.out = opts.out_dir.display().to_string();
+                i.out = work.display().to_string();
             }
             if !summary.finished() {
                 summary.on_finish(&observers::Outcome::Failed(format!("{e:#}")))?;
             }
+            if work != opts.out_dir {
+                return Err(e.context(format!(
+                    "the earlier results in {} are untouched; this run's are in {}",
+                    opts.out_dir.display(),
+                    work.display()
+                )));
+            }
             return Err(e);
         }
     };
+    if work != opts.out_dir {
+        replace_dir(&work, &opts.out_dir)?;
+    }
     Ok(RunStats {
         run_id,
         steps: stats.steps,
@@ -348,12 +360,59 @@ pub fn run_with(registry: &Registry, opts: &RunOptions) -> anyhow::Result<RunSta
     })
 }
 
+/// Where a run writes: `--out` itself, unless it holds the results of an
+/// earlier run — then that is refused (exit 2) without `--force`, and with it
+/// the run writes beside it, into `<out>.partial-<run id>`, which replaces
+/// `--out` only once the run has completed (so nothing is lost whatever
+/// happens to the new run).
+fn work_dir(opts: &RunOptions, run_id: &RunId) -> Result<PathBuf, InputError> {
+    let out = &opts.out_dir;
+    let holds_a_run = ["summary.json", "timeseries.csv"]
+        .iter()
+        .any(|f| out.join(f).exists());
+    if !holds_a_run {
+        return Ok(out.clone());
+    }
+    if !opts.force {
+        return Err(InputError::new(
+            out,
+            "holds the results of an earlier run (summary.json, timeseries.csv): choose another \
+             --out, or add --force to replace them once the new run has completed",
+        ));
+    }
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    Ok(out.with_file_name(format!("{name}.partial-{run_id}")))
+}
+
+/// Puts the completed run in `work` in the place of the earlier one in
+/// `out`: the earlier one is moved aside first, then removed.
+fn replace_dir(work: &Path, out: &Path) -> anyhow::Result<()> {
+    let aside = work.with_extension("replaced");
+    std::fs::rename(out, &aside)
+        .with_context(|| format!("cannot move the earlier results {} aside", out.display()))?;
+    std::fs::rename(work, out).with_context(|| {
+        format!(
+            "cannot move the new results {} to {} (the earlier ones are in {})",
+            work.display(),
+            out.display(),
+            aside.display()
+        )
+    })?;
+    std::fs::remove_dir_all(&aside)
+        .with_context(|| format!("cannot remove the earlier results {}", aside.display()))
+}
+
 /// A run, planned and placed: what the steps need besides the bus.
 struct Planned<'a> {
     case: &'a Case,
     opts: &'a RunOptions,
     plan: &'a Plan,
     run_id: &'a RunId,
+    /// Where the results are written.
+    out: &'a Path,
     /// What the observers are told (the columns are filled in once the nodes
     /// have declared their monitors).
     info: RunInfo,
@@ -394,7 +453,7 @@ impl Planned<'_> {
             columns: coupler.monitor_names(),
             ..self.info.clone()
         };
-        let out = &self.opts.out_dir;
+        let out = self.out;
         let mut csv = TimeseriesCsv::new(&out.join("timeseries.csv"));
         let mut progress = Progress::new(self.opts.progress);
         let mut tracing = Tracing::default();
