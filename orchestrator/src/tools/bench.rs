@@ -356,7 +356,7 @@ fn link_bench(
         let dir = tempdir()?;
         use crate::run::placement::PlacementMode::{InProcess, Spawned};
         let mut ratios: Vec<Ratios> = Vec::new();
-        for _ in 0..repeat {
+        for rep in 0..repeat {
             for scheme in ["serial-implicit", "parallel-implicit"] {
                 // Serial: two stages, so two sequential round trips per iteration;
                 // parallel: both requests at once, one round trip.
@@ -375,7 +375,8 @@ fn link_bench(
                         &case_path,
                         oscillator_case(steps, scheme, session_kind, spin_wait),
                     )?;
-                    let out_dir = dir.join(format!("out-{scheme}-{}-{session_kind}", mode.name()));
+                    let out_dir =
+                        dir.join(format!("out-{scheme}-{}-{session_kind}-{rep}", mode.name()));
                     let reference_run = if mode == Spawned {
                         &echo_process
                     } else {
@@ -524,11 +525,16 @@ fn tls_cost(
                 .arg("--tls-key")
                 .arg(&files.key_file);
         }
-        let status = cmd.stdin(Stdio::null()).stdout(Stdio::null()).status()?;
+        let done = cmd
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .output()?;
         anyhow::ensure!(
-            status.success(),
-            "the benchmark run {} failed",
-            out.display()
+            done.status.success(),
+            "the benchmark run {} failed: {}",
+            out.display(),
+            String::from_utf8_lossy(&done.stderr).trim()
         );
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("summary.json"))?)?;
