@@ -104,6 +104,16 @@ pub struct Oscillator {
     pub initial: [f64; 4],
 }
 
+/// The oscillator of the end-to-end tests, that of `cases/two-mass-oscillator.toml`
+/// (modes at 1.59 and 2.11 Hz): m = (1, 2) kg, k = (100, 200) N/m, kc = 50 N/m,
+/// mass 1 displaced by 1 cm, both at rest.
+pub const OSC: Oscillator = Oscillator {
+    m: [1.0, 2.0],
+    k: [100.0, 200.0],
+    kc: 50.0,
+    initial: [0.01, 0.0, 0.0, 0.0],
+};
+
 impl Oscillator {
     fn mass(&self) -> Matrix2<f64> {
         Matrix2::new(self.m[0], 0.0, 0.0, self.m[1])

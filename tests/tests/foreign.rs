@@ -16,20 +16,13 @@ use railbridge_schemas::link::{self, LinkConfig};
 use railbridge_schemas::node_to_orchestrator::Reply;
 use railbridge_schemas::orchestrator_to_node::{Command, Request};
 use railbridge_tests::{
-    ExternalRun, Oscillator, STRICT_COUPLING, oscillator_case, railbridge_bin, run_case_ok,
+    ExternalRun, OSC, STRICT_COUPLING, oscillator_case, railbridge_bin, run_case_ok,
 };
 use std::process::{Command as Process, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use zenoh::Wait;
-
-const OSC: Oscillator = Oscillator {
-    m: [1.0, 2.0],
-    k: [100.0, 200.0],
-    kc: 50.0,
-    initial: [0.01, 0.0, 0.0, 0.0],
-};
 
 fn shutdown() -> Request {
     Request {

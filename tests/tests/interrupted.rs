@@ -6,18 +6,11 @@
 //! `timeseries.csv` must be a byte-for-byte prefix ending at that step.
 
 use railbridge_tests::{
-    Oscillator, STRICT_COUPLING, oscillator_case, pids_with, railbridge_bin, run_case_ok,
+    OSC, STRICT_COUPLING, oscillator_case, pids_with, railbridge_bin, run_case_ok,
 };
 use std::io::Read;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-const OSC: Oscillator = Oscillator {
-    m: [1.0, 2.0],
-    k: [100.0, 200.0],
-    kc: 50.0,
-    initial: [0.01, 0.0, 0.0, 0.0],
-};
 
 fn rows(path: &std::path::Path) -> usize {
     std::fs::read_to_string(path)

@@ -2,17 +2,9 @@
 //! its nodes as real processes (or threads) talking over zenoh on loopback.
 
 use railbridge_tests::{
-    Oscillator, STRICT_COUPLING, oscillator_case, replay_recordings_exactly, run_case_ok,
+    OSC, Oscillator, STRICT_COUPLING, oscillator_case, replay_recordings_exactly, run_case_ok,
 };
 use std::path::{Path, PathBuf};
-
-/// The oscillator of `cases/two-mass-oscillator.toml` (modes at 1.59 and 2.11 Hz).
-const OSC: Oscillator = Oscillator {
-    m: [1.0, 2.0],
-    k: [100.0, 200.0],
-    kc: 50.0,
-    initial: [0.01, 0.0, 0.0, 0.0],
-};
 
 fn write_case(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);

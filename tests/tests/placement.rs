@@ -4,19 +4,11 @@
 //! `summary.json`.
 
 use railbridge_tests::{
-    ExternalRun, Oscillator, STRICT_COUPLING, oscillator_case, railbridge_bin, run_case,
-    run_case_ok,
+    ExternalRun, OSC, STRICT_COUPLING, oscillator_case, railbridge_bin, run_case, run_case_ok,
 };
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
-
-const OSC: Oscillator = Oscillator {
-    m: [1.0, 2.0],
-    k: [100.0, 200.0],
-    kc: 50.0,
-    initial: [0.01, 0.0, 0.0, 0.0],
-};
 
 fn case(dir: &Path, placement: &str) -> PathBuf {
     let p = dir.join("case.toml");

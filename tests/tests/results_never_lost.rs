@@ -4,14 +4,7 @@
 //! writes beside them and takes their place only once it has completed — a
 //! new run that fails leaves the earlier results untouched.
 
-use railbridge_tests::{Oscillator, STRICT_COUPLING, oscillator_case, run_case, run_case_ok};
-
-const OSC: Oscillator = Oscillator {
-    m: [1.0, 2.0],
-    k: [100.0, 200.0],
-    kc: 50.0,
-    initial: [0.01, 0.0, 0.0, 0.0],
-};
+use railbridge_tests::{OSC, STRICT_COUPLING, oscillator_case, run_case, run_case_ok};
 
 #[test]
 fn a_finished_run_is_kept_unless_force_and_replaced_only_by_a_completed_one() {

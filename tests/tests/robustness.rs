@@ -2,20 +2,12 @@
 //! version, two runs at once.
 
 use railbridge_tests::{
-    ExternalRun, Oscillator, STRICT_COUPLING, oscillator_case, pids_with, railbridge_bin,
-    read_timeseries,
+    ExternalRun, OSC, STRICT_COUPLING, oscillator_case, pids_with, railbridge_bin, read_timeseries,
 };
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-const OSC: Oscillator = Oscillator {
-    m: [1.0, 2.0],
-    k: [100.0, 200.0],
-    kc: 50.0,
-    initial: [0.01, 0.0, 0.0, 0.0],
-};
 
 fn case(dir: &Path, end: f64) -> std::path::PathBuf {
     let p = dir.join("case.toml");
