@@ -47,11 +47,11 @@ struct RunArgs {
     #[arg(long)]
     run_id: Option<RunId>,
     /// Zenoh endpoint to listen on (repeatable; overrides the case's), e.g. tcp/0.0.0.0:7447 for external nodes.
-    #[arg(long)]
+    #[arg(long, value_parser = railbridge_schemas::link::check_endpoint)]
     listen: Vec<String>,
     /// Connect to this zenoh router instead of listening (repeatable; overrides the case's
     /// placement.connect), e.g. one served by `railbridge router`; nodes are told to connect there.
-    #[arg(long)]
+    #[arg(long, value_parser = railbridge_schemas::link::check_endpoint)]
     connect: Vec<String>,
     /// TLS (for tls/ endpoints): the CA certificate, PEM; with --tls-cert and --tls-key
     /// (overrides the case's [placement.tls]).
@@ -126,6 +126,26 @@ enum Command {
     Vehicle(railbridge::tools::vehicle::Args),
 }
 
+/// Every option that takes a value takes a negative number too
+/// (`--modes -1` is then refused for its value, not read as an unknown flag).
+fn negative_numbers_as_values(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if a.get_action().takes_values() && !a.is_positional() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(negative_numbers_as_values)
+}
+
+/// The command line, parsed (clap's own errors exit 2 with its message).
+fn parse_cli() -> Cli {
+    use clap::{CommandFactory as _, FromArgMatches as _};
+    let matches = negative_numbers_as_values(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -135,8 +155,14 @@ fn main() -> ExitCode {
             }),
         )
         .with_writer(std::io::stderr)
+        // Colour only on a terminal (never into a log file or a pipe), and
+        // never with NO_COLOR set.
+        .with_ansi(
+            std::io::IsTerminal::is_terminal(&std::io::stderr())
+                && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty()),
+        )
         .init();
-    let cli = Cli::parse();
+    let cli = parse_cli();
     let result = match cli.command {
         Command::Run(a) => run(a),
         Command::Validate(a) => railbridge::validate::validate(&a.case, a.deep)

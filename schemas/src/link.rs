@@ -49,12 +49,21 @@ pub enum LinkError {
         reason: String,
     },
     /// A node did not answer in time.
-    #[error("node `{node}` did not answer within {waited_s:.1} s")]
+    #[error("node `{node}` is not answering: no reply within {waited_s:.1} s")]
     Timeout {
         /// The node.
         node: NodeId,
         /// How long we waited.
         waited_s: f64,
+    },
+    /// A node whose process (or thread) still runs stopped answering: its
+    /// session went silent (a stopped or hung process).
+    #[error("node `{node}` is not answering: {detail}")]
+    NotAnswering {
+        /// The node.
+        node: NodeId,
+        /// What was observed.
+        detail: String,
     },
     /// The orchestrator of the run went away while this node was serving.
     #[error("the orchestrator of run {0} went away")]
@@ -133,6 +142,41 @@ fn json_string(s: &str) -> String {
     }
     out.push('"');
     out
+}
+
+/// The link protocols our sessions speak (`tcp/HOST:PORT`, `tls/HOST:PORT`).
+pub const PROTOCOLS: [&str; 2] = ["tcp", "tls"];
+
+/// Checks a zenoh endpoint as a user wrote it: `PROTOCOL/HOST:PORT` with a
+/// protocol of [`PROTOCOLS`] and a port in 0..=65535 (0: the OS picks one).
+/// Returns the endpoint unchanged, or what is wrong with it.
+pub fn check_endpoint(text: &str) -> Result<String, String> {
+    let expected =
+        "expected an endpoint PROTOCOL/HOST:PORT such as tcp/127.0.0.1:7447 or tls/192.0.2.10:7447";
+    let endpoint: zenoh::config::EndPoint = text
+        .parse()
+        .map_err(|e| format!("{expected}, got `{text}` ({e})"))?;
+    let protocol = endpoint.protocol();
+    if !PROTOCOLS.contains(&protocol.as_str()) {
+        return Err(format!(
+            "{expected}, got `{text}`: the protocol `{}` is not one of {}",
+            protocol.as_str(),
+            PROTOCOLS.join(", ")
+        ));
+    }
+    let address = endpoint.address();
+    let port = address
+        .as_str()
+        .rsplit_once(':')
+        .and_then(|(host, port)| (!host.is_empty()).then_some(port))
+        .map(str::parse::<u16>);
+    match port {
+        Some(Ok(_)) => Ok(text.to_string()),
+        _ => Err(format!(
+            "{expected}, got `{text}`: `{}` is not HOST:PORT with a port 0-65535",
+            address.as_str()
+        )),
+    }
 }
 
 /// Opens a zenoh session: explicit endpoints, no multicast or gossip scouting;
@@ -584,7 +628,7 @@ pub struct NodeArgs {
     #[arg(long)]
     pub node_id: NodeId,
     /// Zenoh endpoint of the orchestrator, e.g. tcp/192.0.2.10:7447 or tls/192.0.2.10:7447 (repeatable).
-    #[arg(long = "connect", required = true)]
+    #[arg(long = "connect", required = true, value_parser = check_endpoint)]
     pub connect: Vec<String>,
     /// The run's secret, 64 hex digits (the orchestrator prints it; spawned nodes get it in
     /// the environment). Requests not sealed with it are ignored (WIRE.md §3a).

@@ -261,3 +261,50 @@ fn recorded_exchanges_replay_bit_for_bit() {
     assert_eq!(nodes, 2);
     assert!(exchanges > 2 * 200, "{exchanges} exchanges");
 }
+
+/// The shipped case's comment offers the parallel-implicit scheme with
+/// IQN-ILS: taken at its word (only those two lines changed), it runs to the
+/// end. With Aitken instead — what the comment used to suggest — a step stalls
+/// (Aitken's one relaxation factor cannot damp the ± eigenvalue pair of the
+/// Jacobi iteration) and the error says what to use.
+#[test]
+fn the_shipped_oscillator_case_runs_parallel_implicit_as_its_comment_says() {
+    let shipped = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/two-mass-oscillator.toml"),
+    )
+    .unwrap();
+    let advice = "acceleration = { kind = \"iqn-ils\", initial_relaxation = 0.5 }";
+    assert!(shipped.contains(advice), "the comment names {advice}");
+    let aitken = "acceleration = { kind = \"aitken\", initial_relaxation = 0.5 }";
+    let parallel = shipped.replacen(
+        "scheme = \"serial-implicit\"",
+        "scheme = \"parallel-implicit\"",
+        1,
+    );
+    assert!(parallel.contains(aitken));
+    let dir = tempfile::tempdir().unwrap();
+    let case = write_case(
+        dir.path(),
+        "parallel.toml",
+        &parallel.replacen(aitken, advice, 1),
+    );
+    let (_, rows) = run_ok(&case, &dir.path().join("iqn"), "in-process");
+    assert_eq!(rows.len(), 5001, "5 s of 1 ms steps and t = 0");
+    let stalls = write_case(dir.path(), "aitken.toml", &parallel);
+    let out = railbridge_tests::run_case(
+        &stalls,
+        &dir.path().join("aitken"),
+        &["--placement", "in-process"],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("did not converge") && err.contains("iqn-ils"),
+        "{err}"
+    );
+    assert_eq!(
+        err.matches("t = ").count(),
+        1,
+        "the step and its time are named once: {err}"
+    );
+}

@@ -112,6 +112,92 @@ fn a_killed_node_is_named_and_the_results_stay_readable() {
     );
 }
 
+/// A spawned node stopped with SIGSTOP (a hung process) is named as not
+/// answering — not as gone — once `node_timeout_s` (2 s here) has passed
+/// without its reply, and the run ends: the orchestrator exits 1 within a few
+/// seconds more, the results say partial, and no node process is left.
+#[test]
+fn a_stopped_node_is_named_as_not_answering_within_the_node_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("case.toml");
+    let timeout_s = 2.0;
+    std::fs::write(
+        &case,
+        format!(
+            "{}\n[placement]\nnode_timeout_s = {timeout_s:?}\n",
+            oscillator_case(&OSC, 0.001, 600.0, 0.0, STRICT_COUPLING)
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let run_id = format!("stoptest{}", std::process::id());
+    let mut orch = Command::new(railbridge_bin())
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--placement", "spawned", "--run-id", &run_id])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let ts = out.join("timeseries.csv");
+    assert!(
+        wait_until(Duration::from_secs(30), || std::fs::read_to_string(&ts)
+            .map(|s| s.lines().count() > 50)
+            .unwrap_or(false)),
+        "the run did not start"
+    );
+    let victims = pids_with(&[&run_id, "--node-id mass2"]);
+    assert_eq!(victims.len(), 1, "exactly one mass2 process: {victims:?}");
+    let stopped_at = Instant::now();
+    // SAFETY: kill(2) on a pid we just found; no memory is involved.
+    assert_eq!(unsafe { libc::kill(victims[0] as i32, libc::SIGSTOP) }, 0);
+    let limit = Duration::from_secs_f64(timeout_s + 3.0);
+    let exited = wait_until(limit, || orch.try_wait().unwrap().is_some());
+    let waited = stopped_at.elapsed();
+    if !exited {
+        let _ = orch.kill();
+    }
+    let status = orch.wait().unwrap();
+    // Whatever happened, the stopped process must not outlive the test.
+    // SAFETY: as above; the pid may be gone already, which is fine.
+    unsafe {
+        libc::kill(victims[0] as i32, libc::SIGKILL);
+        libc::kill(victims[0] as i32, libc::SIGCONT);
+    }
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut orch.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert!(
+        exited,
+        "the orchestrator did not exit within {limit:?}: {stderr}"
+    );
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    eprintln!("exited {:.2} s after SIGSTOP", waited.as_secs_f64());
+    assert!(
+        waited.as_secs_f64() >= timeout_s - 0.1,
+        "named before the timeout ({waited:?}): {stderr}"
+    );
+    let last = stderr
+        .lines()
+        .rfind(|l| l.starts_with("error:"))
+        .unwrap_or_default();
+    assert!(
+        last.contains("node `mass2` is not answering") && !last.contains("gone"),
+        "{stderr}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "failed");
+    assert_eq!(summary["partial"], true);
+    assert!(
+        wait_until(Duration::from_secs(3), || pids_with(&[&run_id]).is_empty()),
+        "orphans: {:?}",
+        pids_with(&[&run_id])
+    );
+}
+
 /// A node built with another SCHEMA_VERSION (the `rogue-node` test binary) is
 /// refused at the handshake, and the error names both versions.
 #[test]

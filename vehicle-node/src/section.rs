@@ -111,6 +111,15 @@ fn read_car(
     Ok((car, vehicle.wheelsets.len()))
 }
 
+/// Highest forward speed a case may give, km/h: above the rail speed record
+/// (574.8 km/h), so no real run is refused, and low enough that the
+/// planned contact and the vehicle's Newton iterations still make sense.
+pub const MAX_SPEED_KMH: f64 = 600.0;
+
+/// Farthest the vehicle may start from the world origin (the deck's start), m:
+/// 100 km, where x still resolves to 15 nm in double precision.
+pub const MAX_START_X_M: f64 = 1e5;
+
 impl VehicleSection {
     /// The node parameters of the section: the vehicle files read through
     /// `files`, their wheelsets counted into `wheelsets`, the speed in m/s.
@@ -128,13 +137,22 @@ impl VehicleSection {
                     "give the speed once: `speed_kmh` or `speed_m_s`, not both",
                 ));
             }
-            (Some(kmh), None) if !(kmh.is_finite() && kmh > 0.0) => {
+            (Some(kmh), None) if !(kmh.is_finite() && kmh > 0.0 && kmh <= MAX_SPEED_KMH) => {
                 return Err(SectionError::key(
                     "speed_kmh",
-                    format!("expected a forward speed > 0 km/h, got {kmh}"),
+                    format!("expected a forward speed 0 < V ≤ {MAX_SPEED_KMH} km/h, got {kmh}"),
                 ));
             }
             (Some(kmh), None) => kmh / 3.6,
+            (None, Some(v)) if !(v.is_finite() && v > 0.0 && v <= MAX_SPEED_KMH / 3.6) => {
+                return Err(SectionError::key(
+                    "speed_m_s",
+                    format!(
+                        "expected a forward speed 0 < V ≤ {:.2} m/s ({MAX_SPEED_KMH} km/h), got {v}",
+                        MAX_SPEED_KMH / 3.6
+                    ),
+                ));
+            }
             (None, Some(v)) => v,
             (None, None) => {
                 return Err(SectionError::key(
@@ -143,6 +161,15 @@ impl VehicleSection {
                 ));
             }
         };
+        if !(self.start_x_m.is_finite() && self.start_x_m.abs() <= MAX_START_X_M) {
+            return Err(SectionError::key(
+                "start_x_m",
+                format!(
+                    "expected the world x of the vehicle at t = 0 within ±{MAX_START_X_M} m, got {}",
+                    self.start_x_m
+                ),
+            ));
+        }
         let read = match (&self.file, &self.car) {
             (Some(_), Some(_)) => {
                 return Err(SectionError::key(
@@ -166,7 +193,13 @@ impl VehicleSection {
                     )
                 })
                 .collect::<Result<_, _>>()?,
-            _ => {
+            (None, Some(_)) => {
+                return Err(SectionError::key(
+                    "car",
+                    "expected at least one [[vehicle.car]] table (`car = []` has no car)",
+                ));
+            }
+            (None, None) => {
                 return Err(SectionError::key(
                     "file",
                     "expected the vehicle file (`file = \"vehicles/manchester.toml\"`) or \
@@ -278,7 +311,32 @@ mod tests {
     fn bad_sections_are_named_by_their_key() {
         let file = "file = \"vehicles/manchester.toml\"\n";
         let start = "start_x_m = 0.0\n";
-        let cases: [(String, Option<&str>, &[&str]); 9] = [
+        let cases: [(String, Option<&str>, &[&str]); 14] = [
+            (
+                format!("{file}{start}speed_kmh = 1e9\n"),
+                Some("speed_kmh"),
+                &["≤ 600 km/h"],
+            ),
+            (
+                format!("{file}{start}speed_m_s = nan\n"),
+                Some("speed_m_s"),
+                &["m/s"],
+            ),
+            (
+                format!("{file}{start}speed_m_s = -1.0\n"),
+                Some("speed_m_s"),
+                &["0 < V"],
+            ),
+            (
+                format!("{file}start_x_m = 1e12\nspeed_kmh = 100.0\n"),
+                Some("start_x_m"),
+                &["±100000 m"],
+            ),
+            (
+                format!("{start}speed_kmh = 100.0\ncar = []\n"),
+                Some("car"),
+                &["at least one [[vehicle.car]]"],
+            ),
             (
                 format!("{file}{start}speed_kmh = 100.0\nspeed_m_s = 27.0\n"),
                 Some("speed_kmh"),
@@ -292,7 +350,7 @@ mod tests {
             (
                 format!("{file}{start}speed_kmh = -3.0\n"),
                 Some("speed_kmh"),
-                &["> 0"],
+                &["0 < V"],
             ),
             (
                 format!("{file}{start}speed_m_s = 10.0\nwheelsets = 4\n"),

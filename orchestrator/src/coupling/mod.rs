@@ -57,7 +57,7 @@ use railbridge_schemas::ids::NodeId;
 use railbridge_schemas::node_to_orchestrator::{Interface, Outputs, Reply};
 use railbridge_schemas::orchestrator_to_node::{Command, Exchange, Request};
 use railbridge_schemas::ports::Port;
-use settings::{CouplingSection, OnMaxIterations, Scheme};
+use settings::{Acceleration, CouplingSection, OnMaxIterations, Scheme};
 use std::collections::BTreeMap;
 
 /// Errors of the coupling loop.
@@ -82,10 +82,10 @@ pub enum CouplingError {
     Interface(String),
     /// A step did not converge.
     #[error(
-        "the step did not converge in {iterations} coupling iterations: residual {residual:.3e} (step {step}, t = {time_s} s)"
+        "the step did not converge in {iterations} coupling iterations: residual {residual:.3e}{hint}"
     )]
     NotConverged {
-        /// Step index.
+        /// Step index (the run's error names it with the time).
         step: u64,
         /// t_n.
         time_s: f64,
@@ -93,6 +93,9 @@ pub enum CouplingError {
         iterations: u32,
         /// Last residual ‖r‖₂.
         residual: f64,
+        /// What to try, when the settings are known to converge badly (empty
+        /// or starting with "; ").
+        hint: &'static str,
     },
 }
 
@@ -156,10 +159,27 @@ pub struct Coupler {
     measures: Measures,
     predictor: PredictorState,
     accelerator: Box<dyn Accelerator>,
+    /// Appended to a step that does not converge ([`CouplingError::NotConverged`]).
+    hint: &'static str,
     /// The converged step whose commit is still implicit.
     uncommitted: Option<(u64, f64)>,
     /// Exchanges with the nodes since the last accepted step.
     round_trips: u32,
+}
+
+/// What to try when a step of `settings` does not converge, if the settings
+/// are known to converge badly.
+fn not_converged_hint(settings: &CouplingSection) -> &'static str {
+    match (settings.scheme, settings.acceleration) {
+        // The Jacobi iteration of the parallel scheme has its eigenvalues in ±
+        // pairs (each node sees the other's previous iterate); Aitken's one
+        // relaxation factor cannot damp both signs, and stalls.
+        (Scheme::ParallelImplicit, Acceleration::Aitken { .. }) => {
+            "; Aitken's relaxation stalls on the parallel-implicit scheme: \
+             use acceleration = { kind = \"iqn-ils\", initial_relaxation = 0.5 }"
+        }
+        _ => "",
+    }
 }
 
 impl Coupler {
@@ -264,6 +284,7 @@ impl Coupler {
             },
             predictor: PredictorState::new(settings.predictor),
             accelerator,
+            hint: not_converged_hint(settings),
             uncommitted: None,
             round_trips: 0,
         })
@@ -437,6 +458,7 @@ impl Coupler {
                         time_s: t_n,
                         iterations: iteration,
                         residual,
+                        hint: self.hint,
                     });
                 }
                 OnMaxIterations::Warn => tracing::warn!(
@@ -594,7 +616,7 @@ mod tests {
     use railbridge_schemas::host::{Endpoint, Host};
     use railbridge_schemas::participant::{Participant, ParticipantError, Setup};
     use railbridge_schemas::ports::PortSpec;
-    use settings::{Acceleration, Combine, Predictor};
+    use settings::{Combine, Predictor};
 
     /// Writes y = a·u + b + rate·t from input `u` at time t (a linear map: the
     /// fixed point of u = g(f(u)) is known in closed form and moves linearly in t).

@@ -8,7 +8,7 @@
 //! alpha = 0.0                       # HHT-α, in [-1/3, 0]
 //!
 //! [coupling]                        # crate::coupling::settings
-//! scheme = "serial-implicit"        # or "parallel-implicit"
+//! scheme = "serial-implicit"        # or "parallel-implicit" (with iqn-ils)
 //! max_iterations = 50
 //! on_max_iterations = "error"       # or "warn": commit the step anyway and say so
 //! absolute_tolerance = 1e-12        # ‖x̃ − x‖₂ ≤ this (omit to disable)
@@ -48,6 +48,14 @@ pub struct Case {
     pub sections: toml::Table,
 }
 
+/// Most time steps a run may plan: ten million (12.8 h of wall time at the
+/// viaduct's 4.6 ms a step; a few minutes for the oscillator).
+pub const MAX_STEPS: u64 = 10_000_000;
+
+/// How far `end_time_s / time_step_s` may be from a whole number, relative:
+/// decimal step sizes such as 0.001 are not exact in binary.
+const STEP_COUNT_SLACK: f64 = 1e-9;
+
 /// `[run]`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -56,7 +64,7 @@ pub struct RunSection {
     pub problem: String,
     /// Δt, seconds.
     pub time_step_s: f64,
-    /// End time, seconds (the run makes round(end / Δt) steps).
+    /// End time, seconds: a whole number of time steps, at most [`MAX_STEPS`].
     pub end_time_s: f64,
     /// HHT-α parameter, in [−1/3, 0].
     #[serde(default)]
@@ -81,6 +89,31 @@ impl RunSection {
                 format!(
                     "expected an end time of at least one time step ({} s), got {}",
                     self.time_step_s, self.end_time_s
+                ),
+            ));
+        }
+        let steps = self.end_time_s / self.time_step_s;
+        if steps > MAX_STEPS as f64 {
+            return Err(ParamError::key(
+                "end_time_s",
+                format!(
+                    "expected at most {MAX_STEPS} time steps of {} s (an end time up to {} s), got {steps:.3e} steps",
+                    self.time_step_s,
+                    MAX_STEPS as f64 * self.time_step_s
+                ),
+            ));
+        }
+        if (steps - steps.round()).abs() > STEP_COUNT_SLACK * steps.max(1.0) {
+            return Err(ParamError::key(
+                "end_time_s",
+                format!(
+                    "expected a whole number of time steps of {} s, got {} s = {steps:.4} steps \
+                     (the run would end at {} s); use end_time_s = {} or {}",
+                    self.time_step_s,
+                    self.end_time_s,
+                    steps.round() * self.time_step_s,
+                    steps.floor() * self.time_step_s,
+                    steps.ceil() * self.time_step_s,
                 ),
             ));
         }

@@ -144,6 +144,12 @@ impl PlacementSection {
                  (or a router's endpoint in placement.connect)",
             ));
         }
+        for (key, list) in [("listen", &self.listen), ("connect", &self.connect)] {
+            for (i, endpoint) in list.iter().enumerate() {
+                railbridge_schemas::link::check_endpoint(endpoint)
+                    .map_err(|e| ParamError::key(format!("{key}[{i}]"), e))?;
+            }
+        }
         if !(self.spin_wait_us.is_finite() && (0.0..=1e6).contains(&self.spin_wait_us)) {
             return Err(ParamError::key(
                 "spin_wait_us",
@@ -393,6 +399,20 @@ impl Placed {
         Ok(placed)
     }
 
+    /// Whether `node` is one of ours (a spawned process or an in-process
+    /// thread) and still runs. False for an external node: we cannot know.
+    pub fn is_running(&mut self, node: &NodeId) -> bool {
+        let process = self
+            .spawned
+            .iter_mut()
+            .any(|n| &n.id == node && matches!(n.child.try_wait(), Ok(None)));
+        let thread = self
+            .threads
+            .iter()
+            .any(|(id, h)| id == node && h.as_ref().is_some_and(|h| !h.is_finished()));
+        process || thread
+    }
+
     /// Fails if a spawned process exited or an in-process node thread ended.
     pub fn check(&mut self) -> Result<(), LinkError> {
         for n in &mut self.spawned {
@@ -433,7 +453,10 @@ impl Placed {
                         }
                         break;
                     }
-                    Ok(None) if std::time::Instant::now() < deadline => {
+                    // A stopped process (SIGSTOP) cannot leave by itself: no wait.
+                    Ok(None)
+                        if std::time::Instant::now() < deadline && !is_stopped(n.child.id()) =>
+                    {
                         std::thread::sleep(Duration::from_millis(5))
                     }
                     _ => {
@@ -496,6 +519,25 @@ fn set_parent_death_signal(cmd: &mut std::process::Command) {
     }
 }
 
+/// Whether process `pid` is stopped (state `T` or `t` in `/proc/PID/stat`).
+#[cfg(target_os = "linux")]
+fn is_stopped(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|stat| {
+            // The state follows the command name, which is in parentheses and
+            // may itself hold spaces or parentheses.
+            let rest = &stat[stat.rfind(')')? + 1..];
+            rest.split_whitespace().next().map(|s| s == "T" || s == "t")
+        })
+        .unwrap_or(false)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn is_stopped(_pid: u32) -> bool {
+    false
+}
+
 #[cfg(not(target_os = "linux"))]
 fn set_parent_death_signal(_cmd: &mut std::process::Command) {}
 
@@ -520,10 +562,24 @@ impl Bus for ZenohBus<'_> {
         let mut replies = Vec::with_capacity(calls.len());
         let placed = &mut *self.placed;
         for p in pending {
-            replies.push(
-                self.orchestra
-                    .receive(p, self.timeout, &mut || placed.check())?,
-            );
+            let reply = self
+                .orchestra
+                .receive(p, self.timeout, &mut || placed.check())
+                .map_err(|e| match e {
+                    // The token of a node whose process still runs vanishes when
+                    // its session stops answering (zenoh's lease expires): a
+                    // stopped or hung process, not a gone one.
+                    LinkError::NodeLost { node, reason } if placed.is_running(&node) => {
+                        LinkError::NotAnswering {
+                            detail: format!(
+                                "its process runs, but its zenoh session stopped answering ({reason})"
+                            ),
+                            node,
+                        }
+                    }
+                    e => e,
+                })?;
+            replies.push(reply);
         }
         Ok(replies)
     }

@@ -47,7 +47,17 @@ impl Session {
             connect: placement.connect.clone(),
             tls: placement.tls.clone(),
         })
-        .context("cannot open the orchestrator's zenoh session")?;
+        .map_err(|e| {
+            // An endpoint that parses but cannot be served (an address of
+            // another host, a port in use) is a bad value of the case or flag.
+            crate::input::InputError::new(
+                "placement.listen/connect (or --listen/--connect)",
+                format!(
+                    "cannot open the orchestrator's zenoh session (listen {:?}, connect {:?}): {e}",
+                    placement.listen, placement.connect
+                ),
+            )
+        })?;
         // Nodes meet the orchestrator at its router when it has one, else
         // where it listens.
         let endpoints = if placement.connect.is_empty() {

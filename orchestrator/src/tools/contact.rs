@@ -611,6 +611,16 @@ fn run_patch(args: PatchArgs) -> anyhow::Result<()> {
 fn evaluate_patch(path: &Path) -> Result<serde_json::Value, InputError> {
     let case: PatchCase = read_case(path)?;
     let p = &case.patch;
+    // The library takes N = 0 (a wheel that lifts has no forces), but a patch
+    // of given semi-axes without a load is a contradiction: its linear theory
+    // would report creep forces of an unloaded contact.
+    if p.normal_force_n == 0.0 {
+        return Err(InputError::key(
+            path,
+            "patch.normal_force_n",
+            "expected a normal force > 0 N: a patch with semi-axes carries a load (zero load has no patch)",
+        ));
+    }
     let material =
         Material::new(p.shear_modulus_pa, p.poisson_ratio).map_err(|e| case_err(path, e))?;
     let patch = PatchInput {
@@ -1003,6 +1013,24 @@ mod tests {
         let msg = format!("{e:#}");
         assert!(
             is_input_error(&e) && msg.contains("patch.grid.strips"),
+            "{msg}"
+        );
+    }
+
+    // A patch with semi-axes but no load used to exit 0 with the linear
+    // theory's −16 494 N of lateral force for an unloaded contact.
+    #[test]
+    fn a_patch_without_load_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let case = write_case(
+            dir.path(),
+            "zero.toml",
+            "[patch]\nsemi_axis_a_mm = 8.0\nsemi_axis_b_mm = 4.0\nnormal_force_n = 0.0\nshear_modulus_pa = 82.0e9\npoisson_ratio = 0.28\nfriction = 0.3\ncreepage = { longitudinal = 0.0, lateral = -0.000625, spin_per_m = 0.625 }\ngrid = { strips = 40, elements = 40 }\n",
+        );
+        let e = run_patch(PatchArgs { case }).unwrap_err();
+        let msg = format!("{e:#}");
+        assert!(
+            is_input_error(&e) && msg.contains("zero.toml") && msg.contains("patch.normal_force_n"),
             "{msg}"
         );
     }

@@ -23,7 +23,7 @@ router is TLS with mutual authentication (tls/ endpoints)."
 )]
 pub struct Args {
     /// Endpoint to listen on, e.g. tcp/0.0.0.0:7447 or tls/192.0.2.1:7447 (repeatable).
-    #[arg(long, required = true)]
+    #[arg(long, required = true, value_parser = railbridge_schemas::link::check_endpoint)]
     pub listen: Vec<String>,
     /// TLS: the CA certificate, PEM (with --tls-cert and --tls-key).
     #[arg(long, value_name = "FILE", requires_all = ["tls_cert", "tls_key"])]
