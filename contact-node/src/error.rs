@@ -33,7 +33,7 @@ pub enum ContactError {
     #[error("profile: {0}")]
     Profile(String),
     /// A parameter is out of its valid range.
-    #[error("parameter `{name}` = {value}: {expected}")]
+    #[error("parameter `{name}` = {}: {expected}", railbridge_schemas::params::number(*value))]
     Parameter {
         /// Name of the parameter (the case-file key where there is one).
         name: String,

@@ -56,6 +56,17 @@ impl ParamError {
     }
 }
 
+/// A number as an error message shows it: as written for ordinary sizes
+/// (`0.3`, `82000`), in exponent form when it is huge or tiny (`1e308`, not
+/// 309 digits), and `NaN`, `inf` as they are.
+pub fn number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// One line of a (possibly multi-line) serde or TOML message. A TOML
 /// message with a snippet of the document ("TOML parse error at line 4,
 /// column 1", the lines with `|`, then what is wrong) becomes "what is wrong
@@ -86,9 +97,16 @@ fn one_line(message: &str) -> String {
 fn from_path_error<E: std::fmt::Display>(e: serde_path_to_error::Error<E>) -> ParamError {
     let key = e.path().to_string();
     let message = one_line(&e.into_inner().to_string());
-    ParamError {
-        key: (!key.is_empty() && key != ".").then_some(key),
-        message,
+    let key = (!key.is_empty() && key != ".").then_some(key);
+    // A value read through `try_from` reports its own key as a `ParamError`
+    // message ("key `reuse_steps`: …"): one dotted path, not two keys.
+    let inner = message.strip_prefix("key `").and_then(|rest| {
+        let (inner, rest) = rest.split_once("`: ")?;
+        Some((inner.to_string(), rest.to_string()))
+    });
+    match (key, inner) {
+        (Some(outer), Some((inner, rest))) => ParamError::key(format!("{outer}.{inner}"), rest),
+        (key, _) => ParamError { key, message },
     }
 }
 
@@ -132,6 +150,16 @@ mod tests {
     #[allow(dead_code)]
     struct Train {
         car: Vec<Car>,
+    }
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(number(1e308), "1e308");
+        assert_eq!(number(0.3), "0.3");
+        assert_eq!(number(82000.0), "82000");
+        assert_eq!(number(0.0), "0");
+        assert_eq!(number(-2.5e-9), "-2.5e-9");
+        assert_eq!(number(f64::NAN), "NaN");
     }
 
     #[test]

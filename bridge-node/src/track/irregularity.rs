@@ -789,6 +789,19 @@ impl IrregularityConfig {
                 format!("expected a finite length ≥ 0 (m), found {fade}"),
             ));
         }
+        let half_range = match (self.x_start_m, self.x_end_m) {
+            (Some(a), Some(b)) => 0.5 * (b - a),
+            _ => f64::INFINITY,
+        };
+        if half_range.is_finite() && half_range > 0.0 && fade > half_range {
+            return Err(ParamError::key(
+                "fade_m",
+                format!(
+                    "expected at most half the range x_start_m..x_end_m ({half_range} m): \
+                     longer fades from both ends would leave no stretch at full amplitude, found {fade}"
+                ),
+            ));
+        }
         if self.components.as_ref().is_some_and(|c| c.is_empty()) {
             return Err(ParamError::key(
                 "components",

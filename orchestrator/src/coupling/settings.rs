@@ -97,7 +97,12 @@ pub enum OnMaxIterations {
 /// A new accelerator is one file implementing [`Accelerator`] and one arm
 /// here (with its arm in [`Acceleration::build`] and [`Acceleration::check`]).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+#[serde(
+    tag = "kind",
+    rename_all = "kebab-case",
+    deny_unknown_fields,
+    try_from = "toml::Table"
+)]
 pub enum Acceleration {
     /// x_{k+1} = x̃_k (plain fixed-point iteration).
     None,
@@ -126,6 +131,77 @@ pub enum Acceleration {
         #[serde(default = "default_iqn_filter")]
         filter: f64,
     },
+}
+
+/// [`Acceleration`] tagged by its table's key instead of `kind`: serde reads
+/// an internally tagged enum from a buffer that forgets where a value was, so
+/// `{ kind = "iqn-ils", reuse_steps = -1 }` is read as `{ iqn-ils = { reuse_steps = -1 } }`
+/// and its error names `reuse_steps`.
+#[derive(Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+enum ByKey {
+    None {},
+    Constant {
+        relaxation: f64,
+    },
+    Aitken {
+        initial_relaxation: f64,
+    },
+    IqnIls {
+        initial_relaxation: f64,
+        #[serde(default = "default_reuse_steps")]
+        reuse_steps: usize,
+        #[serde(default = "default_iqn_filter")]
+        filter: f64,
+    },
+}
+
+impl TryFrom<toml::Table> for Acceleration {
+    type Error = ParamError;
+
+    fn try_from(mut table: toml::Table) -> Result<Self, ParamError> {
+        const KINDS: &str = "\"none\", \"constant\", \"aitken\" or \"iqn-ils\"";
+        let kind = match table.remove("kind") {
+            Some(toml::Value::String(kind)) => kind,
+            Some(other) => {
+                return Err(ParamError::key(
+                    "kind",
+                    format!("expected {KINDS}, got {other}"),
+                ));
+            }
+            None => {
+                return Err(ParamError::key(
+                    "kind",
+                    format!("missing: expected {KINDS}"),
+                ));
+            }
+        };
+        let mut by_key = toml::Table::new();
+        by_key.insert(kind.clone(), toml::Value::Table(table));
+        let read = railbridge_schemas::params::from_value::<ByKey>(toml::Value::Table(by_key))
+            .map_err(|e| match e.key.as_deref() {
+                // Inside the kind's table: the key within the acceleration.
+                Some(k) if k.starts_with(&format!("{kind}.")) => {
+                    ParamError::key(&k[kind.len() + 1..], e.message)
+                }
+                Some(k) if k == kind => ParamError::message(e.message),
+                _ => ParamError::key("kind", e.message),
+            })?;
+        Ok(match read {
+            ByKey::None {} => Self::None,
+            ByKey::Constant { relaxation } => Self::Constant { relaxation },
+            ByKey::Aitken { initial_relaxation } => Self::Aitken { initial_relaxation },
+            ByKey::IqnIls {
+                initial_relaxation,
+                reuse_steps,
+                filter,
+            } => Self::IqnIls {
+                initial_relaxation,
+                reuse_steps,
+                filter,
+            },
+        })
+    }
 }
 
 fn default_reuse_steps() -> usize {

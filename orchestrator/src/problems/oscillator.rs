@@ -103,6 +103,13 @@ pub struct InitialState {
     pub v2_m_s: f64,
 }
 
+/// Largest mass (kg) or stiffness (N/m) of the oscillator: forces k·x stay
+/// finite with initial states up to [`MAX_INITIAL`].
+pub const MAX_PARAMETER: f64 = 1e15;
+
+/// Largest initial displacement (m) or velocity (m/s) of the oscillator.
+pub const MAX_INITIAL: f64 = 1e6;
+
 impl OscillatorParameters {
     /// Checks the values: (key, what was expected) on failure.
     pub fn validate(&self) -> Result<(), (String, String)> {
@@ -117,8 +124,14 @@ impl OscillatorParameters {
             ),
         ];
         for (key, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((key.into(), format!("expected a positive number, got {v}")));
+            if !(v.is_finite() && v > 0.0 && v <= MAX_PARAMETER) {
+                return Err((
+                    key.into(),
+                    format!(
+                        "expected a positive number up to {MAX_PARAMETER:e}, got {}",
+                        railbridge_schemas::params::number(v)
+                    ),
+                ));
             }
         }
         let i = &self.initial;
@@ -128,8 +141,14 @@ impl OscillatorParameters {
             ("initial.x2_m", i.x2_m),
             ("initial.v2_m_s", i.v2_m_s),
         ] {
-            if !v.is_finite() {
-                return Err((key.into(), format!("expected a finite number, got {v}")));
+            if !(v.is_finite() && v.abs() <= MAX_INITIAL) {
+                return Err((
+                    key.into(),
+                    format!(
+                        "expected a number within ±{MAX_INITIAL:e}, got {}",
+                        railbridge_schemas::params::number(v)
+                    ),
+                ));
             }
         }
         Ok(())

@@ -89,6 +89,7 @@
 use super::{NodeSpec, Plan, PlanContext, Problem, section};
 use railbridge_bridge::section::BridgeSection;
 use railbridge_bridge::track::TrackConfig;
+use railbridge_contact::error::ContactError;
 use railbridge_contact::irregularity::IrregularitySamples;
 use railbridge_contact::node::{ContactNodeConfig, ContactParticipant};
 use railbridge_contact::section::ContactSection;
@@ -120,6 +121,26 @@ pub struct VehicleBridge;
 /// Runs a participant's cheap check on planned parameters, naming the section.
 fn check_node<P: Participant>(section: &str, config: &P::Config) -> Result<(), SectionError> {
     P::check(config).map_err(|e| SectionError::key(section, e.0))
+}
+
+/// A contact configuration's error with its key in the case (`contact.` and
+/// the node parameter's key, which mirrors the section's).
+fn contact_error(e: ContactError) -> SectionError {
+    match e {
+        ContactError::Parameter {
+            name,
+            value,
+            expected,
+        } => SectionError::key(
+            format!("contact.{name}"),
+            format!(
+                "{expected}, got {}",
+                railbridge_schemas::params::number(value)
+            ),
+        ),
+        ContactError::Config { key, detail } => SectionError::key(format!("contact.{key}"), detail),
+        e => SectionError::key("contact", e.to_string()),
+    }
 }
 
 impl Problem for VehicleBridge {
@@ -186,6 +207,8 @@ impl Problem for VehicleBridge {
             }
         }
         check_node::<VehicleParticipant>("vehicle", &vehicle)?;
+        // The contact's own check first, for the key of its error.
+        contact.check().map_err(contact_error)?;
         check_node::<ContactParticipant>("contact", &contact)?;
         let (left_onset_m, right_onset_m) = contact
             .flange_onsets()

@@ -158,6 +158,30 @@ impl Case {
             PlacementSection::default()
         };
         placement.check().map_err(named("placement"))?;
+        let mut placement = placement;
+        if let Some(t) = &mut placement.tls {
+            // Relative to the case file, and there, so `validate` says so too.
+            let base = path.parent().unwrap_or(Path::new("."));
+            for (key, file) in [
+                ("ca_file", &mut t.ca_file),
+                ("cert_file", &mut t.cert_file),
+                ("key_file", &mut t.key_file),
+            ] {
+                if file.is_relative() {
+                    *file = base.join(&*file);
+                }
+                if !file.is_file() {
+                    return Err(InputError::key(
+                        path,
+                        &format!("placement.tls.{key}"),
+                        format!(
+                            "expected a readable PEM file, {} is not one",
+                            file.display()
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(Self {
             run,
             coupling,

@@ -207,8 +207,7 @@ fn external_nodes(
 }
 
 /// The case's `[placement]` with the command line's endpoints and TLS files
-/// in place of the case's, and the case's TLS files found relative to the
-/// case file and checked.
+/// in place of the case's, the TLS files checked.
 fn placement_of(case: &Case, opts: &RunOptions) -> Result<placement::PlacementSection, InputError> {
     let mut p = case.placement.clone();
     if let Some(connect) = &opts.connect {
@@ -225,16 +224,13 @@ fn placement_of(case: &Case, opts: &RunOptions) -> Result<placement::PlacementSe
         }
         None => (opts.case_path.clone(), "placement.tls."),
     };
-    if let Some(t) = &mut p.tls {
-        let base = opts.case_path.parent().unwrap_or(Path::new("."));
+    // The case's own files were found relative to it by `Case::load`.
+    if let Some(t) = &p.tls {
         for (key, path) in [
-            ("ca_file", &mut t.ca_file),
-            ("cert_file", &mut t.cert_file),
-            ("key_file", &mut t.key_file),
+            ("ca_file", &t.ca_file),
+            ("cert_file", &t.cert_file),
+            ("key_file", &t.key_file),
         ] {
-            if opts.tls.is_none() && path.is_relative() {
-                *path = base.join(&*path);
-            }
             if !path.is_file() {
                 return Err(InputError::key(
                     &file,

@@ -701,6 +701,26 @@ fn plan_sweep(path: &Path) -> Result<SweepPlan, InputError> {
             "missing: `contact sweep` needs a [material] table",
         )
     })?;
+    for (key, v, what) in [
+        (
+            "sweep.vertical_load_per_wheel_n",
+            sweep.vertical_load_per_wheel_n,
+            "a vertical load per wheel > 0 N",
+        ),
+        (
+            "sweep.speed_m_s",
+            sweep.speed_m_s,
+            "a rolling speed > 0 m/s (the creepages are relative to it)",
+        ),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(InputError::key(
+                path,
+                key,
+                format!("expected {what}, got {v}"),
+            ));
+        }
+    }
     let shifts = expand(path, "sweep.lateral_shift_mm", sweep.lateral_shift_mm)?;
     let yaws = expand(path, "sweep.yaw_mrad", sweep.yaw_mrad)?;
     if shifts.len() != yaws.len() {
