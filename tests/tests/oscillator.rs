@@ -308,3 +308,28 @@ fn the_shipped_oscillator_case_runs_parallel_implicit_as_its_comment_says() {
         "the step and its time are named once: {err}"
     );
 }
+
+/// `on_max_iterations = "warn"` on a case whose every step stops short: the
+/// first ten are logged, the rest only counted — summary.json has all of them,
+/// one per step after t = 0 (not one more), and stderr stays a few lines.
+#[test]
+fn unconverged_steps_are_counted_not_logged_one_by_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let coupling = STRICT_COUPLING.replace("max_iterations = 100", "max_iterations = 1")
+        + "\non_max_iterations = \"warn\"";
+    let case = write_case(
+        dir.path(),
+        "warn.toml",
+        &oscillator_case(&OSC, 0.001, 0.5, 0.0, &coupling),
+    );
+    let out = dir.path().join("out");
+    let run = railbridge_tests::run_case(&case, &out, &["--placement", "in-process"]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{err}");
+    assert_eq!(err.matches("did not converge").count(), 10, "{err}");
+    assert!(err.lines().count() <= 12, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps_completed"], 500);
+    assert_eq!(summary["steps_not_converged"], 500);
+}

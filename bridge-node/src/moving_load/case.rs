@@ -550,12 +550,20 @@ impl SweepSpec {
     ) -> Result<SweepPlan, SectionError> {
         let trains = self.trains(files)?;
         let r = self.speed_kmh;
-        let speeds_kmh = speed_range(r.from, r.to, r.step).map_err(|e| {
-            let k = match &e {
-                MovingLoadError::OutOfRange { what, .. } => what.clone(),
-                _ => "speed_kmh".into(),
-            };
-            key(&k, e)
+        let speeds_kmh = speed_range(r.from, r.to, r.step).map_err(|e| match e {
+            // The key once, then what was expected.
+            MovingLoadError::OutOfRange {
+                what,
+                expected,
+                got,
+            } => key(
+                &what,
+                format!(
+                    "expected {expected}, got {}",
+                    railbridge_schemas::params::number(got)
+                ),
+            ),
+            e => key("speed_kmh", e),
         })?;
         let point = self.point_m.unwrap_or(0.5 * deck_length_m);
         let length_m = deck_length_m;

@@ -161,11 +161,17 @@ pub struct Coupler {
     accelerator: Box<dyn Accelerator>,
     /// Appended to a step that does not converge ([`CouplingError::NotConverged`]).
     hint: &'static str,
+    /// Steps committed unconverged (`on_max_iterations = "warn"`).
+    unconverged: u64,
     /// The converged step whose commit is still implicit.
     uncommitted: Option<(u64, f64)>,
     /// Exchanges with the nodes since the last accepted step.
     round_trips: u32,
 }
+
+/// Unconverged steps logged one by one with `on_max_iterations = "warn"`;
+/// the rest are only counted (a stalled run would otherwise log every step).
+const WARN_UNCONVERGED: u64 = 10;
 
 /// What to try when a step of `settings` does not converge, if the settings
 /// are known to converge badly.
@@ -285,6 +291,7 @@ impl Coupler {
             predictor: PredictorState::new(settings.predictor),
             accelerator,
             hint: not_converged_hint(settings),
+            unconverged: 0,
             uncommitted: None,
             round_trips: 0,
         })
@@ -461,13 +468,23 @@ impl Coupler {
                         hint: self.hint,
                     });
                 }
-                OnMaxIterations::Warn => tracing::warn!(
-                    step,
-                    t_n,
-                    iterations = iteration,
-                    residual,
-                    "step did not converge; committing it anyway"
-                ),
+                OnMaxIterations::Warn => {
+                    self.unconverged += 1;
+                    if self.unconverged <= WARN_UNCONVERGED {
+                        tracing::warn!(
+                            step,
+                            t_n,
+                            iterations = iteration,
+                            residual,
+                            "step did not converge; committing it anyway{}",
+                            if self.unconverged == WARN_UNCONVERGED {
+                                " (further ones are counted in summary.json, not logged)"
+                            } else {
+                                ""
+                            }
+                        );
+                    }
+                }
             }
         }
         // Keep, as the first iterate of the next step, the data the committed

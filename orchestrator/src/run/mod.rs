@@ -186,18 +186,15 @@ fn external_nodes(
             .iter()
             .find(|n| n.id.as_str() == name)
             .ok_or_else(|| {
-                let file = if key == "--external" {
-                    PathBuf::from("--external")
+                let what = format!(
+                    "no node `{name}` in this run; its nodes are {}",
+                    known.join(", ")
+                );
+                if key == "--external" {
+                    InputError::new("--external", what)
                 } else {
-                    opts.case_path.clone()
-                };
-                InputError::new(
-                    file,
-                    format!(
-                        "`{key}`: no node `{name}` in this run; its nodes are {}",
-                        known.join(", ")
-                    ),
-                )
+                    InputError::key(&opts.case_path, key, what)
+                }
             })?;
         if !out.contains(&node.id) {
             out.push(node.id.clone());

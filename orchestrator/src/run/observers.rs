@@ -400,13 +400,8 @@ impl Observer for Tracing {
             residual = row.residual,
             "step committed"
         );
-        if !row.converged {
-            tracing::warn!(
-                step = row.step,
-                t = row.time_s,
-                "step committed without convergence"
-            );
-        }
+        // An unconverged step is logged by the coupler (the first few) and
+        // counted in summary.json.
         Ok(())
     }
     fn on_finish(&mut self, outcome: &Outcome) -> anyhow::Result<()> {
