@@ -40,6 +40,26 @@ fn the_good_file_builds() {
 }
 
 #[test]
+fn too_many_elements_is_an_error_not_an_allocation() {
+    let msg = err(&GOOD.replace("spans_m = [30.0, 30.0]", "spans_m = [30.0e12, 30.0e12]"));
+    assert!(
+        msg.contains("deck.element_length_m") && msg.contains("at most 100000 elements"),
+        "{msg}"
+    );
+    let msg = err(&GOOD.replace(
+        "section = \"deck\"",
+        "section = \"deck\"\nelement_length_m = 1e-300",
+    ));
+    assert!(msg.contains("deck.element_length_m"), "{msg}");
+    let piers = "[[piers]]\nat_m = [30.0]\nheight_m = 1e9\nsection = \"deck\"\n";
+    let msg = err(&format!("{GOOD}{piers}"));
+    assert!(
+        msg.contains("piers[0].element_length_m") && msg.contains("at most"),
+        "{msg}"
+    );
+}
+
+#[test]
 fn negative_span_length_names_the_span() {
     let msg = err(&GOOD.replace("spans_m = [30.0, 30.0]", "spans_m = [30.0, -30.0]"));
     assert!(

@@ -63,7 +63,8 @@ fn from_hex<const N: usize>(text: &str) -> Result<[u8; N], HexError> {
         got: text.chars().count(),
     };
     let t = text.trim().as_bytes();
-    if t.len() != 2 * N {
+    // Digits only: `from_str_radix` alone would also take a sign ("+f").
+    if t.len() != 2 * N || !t.iter().all(u8::is_ascii_hexdigit) {
         return Err(err);
     }
     let mut out = [0u8; N];
@@ -339,6 +340,14 @@ mod tests {
         assert!(e.to_string().contains("64 hexadecimal digits"), "{e}");
         assert!(RunSecret::from_hex(&"g".repeat(64)).is_err());
         assert_eq!(format!("{s:?}"), "RunSecret(…)");
+    }
+
+    #[test]
+    fn a_sign_is_not_a_hex_digit() {
+        let plus = "+f".repeat(SECRET_LEN);
+        assert!(RunSecret::from_hex(&plus).is_err(), "{plus}");
+        assert!(Instance::from_hex(&"+0".repeat(INSTANCE_LEN)).is_err());
+        assert!(RunSecret::from_hex(&format!(" {} ", "aB".repeat(SECRET_LEN))).is_ok());
     }
 
     /// The byte example of WIRE.md §3a, with the secret of 32 bytes 0x01…0x20;

@@ -354,6 +354,29 @@ pub struct BridgeModel {
 
 const STATION_TOL_M: f64 = 1e-6;
 
+/// Most beam elements a bridge model may have, deck and piers together (the
+/// six-span viaduct of 300 m in 1 m elements has 300): a span or an element
+/// length off by orders of magnitude is an error, not an allocation that
+/// exhausts the memory.
+pub const MAX_ELEMENTS: usize = 100_000;
+
+/// Checks that `count` more elements, cut for key `key`, keep the model
+/// within [`MAX_ELEMENTS`] (`so_far` are already there).
+fn element_budget(key: &str, so_far: usize, count: f64) -> Result<(), FeError> {
+    if so_far as f64 + count <= MAX_ELEMENTS as f64 {
+        Ok(())
+    } else {
+        Err(FeError::invalid(
+            key,
+            format!(
+                "at most {MAX_ELEMENTS} elements in the model, but these lengths make {:.3e}; \
+                 use longer elements",
+                so_far as f64 + count
+            ),
+        ))
+    }
+}
+
 fn positive(key: &str, v: f64) -> Result<(), FeError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -425,6 +448,12 @@ impl BridgeModel {
         }
         let h = deck.element_length_m.unwrap_or(1.0);
         positive("deck.element_length_m", h)?;
+        let deck_count: f64 = deck
+            .spans_m
+            .iter()
+            .map(|&l| ((l / h) - 1e-9).ceil().max(1.0))
+            .sum();
+        element_budget("deck.element_length_m", 0, deck_count)?;
         let span_sections: Vec<SectionProperties> = match (&deck.section, &deck.span_sections) {
             (Some(name), None) => {
                 let s = lookup_section(file, "deck.section", name)?;
@@ -591,7 +620,13 @@ impl BridgeModel {
                     return Err(FeError::invalid(key, format!("a pier is already at {s} m")));
                 }
                 seen_pier_nodes.push(dn);
-                let n = ((p.height_m / hp) - 1e-9).ceil().max(1.0) as usize;
+                let count = ((p.height_m / hp) - 1e-9).ceil().max(1.0);
+                element_budget(
+                    &format!("piers[{k}].element_length_m"),
+                    elements.len(),
+                    count,
+                )?;
+                let n = count as usize;
                 let le = p.height_m / n as f64;
                 let x = nodes[dn].x;
                 let base = Vector3::new(x, 0.0, -p.height_m);
