@@ -14,6 +14,7 @@
 //! [deck]
 //! spans_m = [30.0, 30.0]          # any number of spans, any lengths
 //! element_length_m = 1.0          # default 1 m (as in the paper); each span is cut into equal elements
+//!                                 # (at most MAX_ELEMENTS = 100 000 elements in the model)
 //! section = "deck"                # one section for all spans, or span_sections = ["a", "b"]
 //! [sections.deck]
 //! youngs_modulus_pa = 3.6e10
