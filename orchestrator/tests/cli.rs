@@ -287,10 +287,11 @@ fn validate_knows_every_kind_of_case_file() {
 
 /// The node command line (one definition for `railbridge node` and the thin
 /// binaries) refuses an idle timeout that is not a positive number of seconds
-/// up to 1e6 with exit 2, instead of panicking or silently changing it.
+/// up to 1e6 with exit 2 (and none below 1 ms, which would round to no wait),
+/// instead of panicking or silently changing it.
 #[test]
 fn node_idle_timeouts_out_of_range_are_refused() {
-    for bad in ["1e300", "nan", "-1", "0"] {
+    for bad in ["1e300", "nan", "-1", "0", "7e-216"] {
         let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
             .args([
                 "node",

@@ -643,8 +643,8 @@ pub struct NodeArgs {
     /// TLS: this node's private key (PEM).
     #[arg(long, value_name = "FILE", requires_all = ["tls_ca", "tls_cert"])]
     pub tls_key: Option<std::path::PathBuf>,
-    /// Give up after this many seconds without a request (0 < S ≤ 1e6).
-    #[arg(long, default_value_t = DEFAULT_IDLE_TIMEOUT_S, value_parser = idle_timeout_seconds, allow_negative_numbers = true)]
+    /// Give up after this many seconds without a request (1e-3 ≤ S ≤ 1e6).
+    #[arg(long, default_value_t = DEFAULT_IDLE_TIMEOUT_S, value_parser = timeout_seconds, allow_negative_numbers = true)]
     pub idle_timeout_s: f64,
     /// Poll for the next request this long before blocking, µs (0: block at once; at most 1e6).
     #[arg(long, default_value_t = DEFAULT_SPIN_WAIT.as_micros() as u64, value_parser = clap::value_parser!(u64).range(0..=1_000_000))]
@@ -674,10 +674,20 @@ pub fn tls_files(
     }
 }
 
-fn idle_timeout_seconds(text: &str) -> Result<f64, String> {
+/// Shortest timeout a flag or case may give, s: shorter ones would round to
+/// no wait at all.
+pub const MIN_TIMEOUT_S: f64 = 1e-3;
+
+/// Longest timeout a flag or case may give, s (about 11.6 days).
+pub const MAX_TIMEOUT_S: f64 = 1e6;
+
+/// A timeout flag's value: seconds in [`MIN_TIMEOUT_S`, `MAX_TIMEOUT_S`].
+pub fn timeout_seconds(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
-        Ok(s) if s.is_finite() && s > 0.0 && s <= 1e6 => Ok(s),
-        _ => Err(format!("expected seconds, 0 < S ≤ 1e6, got `{text}`")),
+        Ok(s) if s.is_finite() && (MIN_TIMEOUT_S..=MAX_TIMEOUT_S).contains(&s) => Ok(s),
+        _ => Err(format!(
+            "expected seconds, {MIN_TIMEOUT_S} ≤ S ≤ {MAX_TIMEOUT_S:e}, got `{text}`"
+        )),
     }
 }
 

@@ -93,7 +93,7 @@ impl Default for PlacementSection {
 }
 
 /// Largest `node_timeout_s`, s (about 11.6 days).
-pub const MAX_NODE_TIMEOUT_S: f64 = 1e6;
+pub const MAX_NODE_TIMEOUT_S: f64 = railbridge_schemas::link::MAX_TIMEOUT_S;
 
 fn default_listen() -> Vec<String> {
     vec!["tcp/127.0.0.1:0".into()]
@@ -159,15 +159,15 @@ impl PlacementSection {
                 ),
             ));
         }
+        let min = railbridge_schemas::link::MIN_TIMEOUT_S;
         if !(self.node_timeout_s.is_finite()
-            && self.node_timeout_s > 0.0
-            && self.node_timeout_s <= MAX_NODE_TIMEOUT_S)
+            && (min..=MAX_NODE_TIMEOUT_S).contains(&self.node_timeout_s))
         {
             return Err(ParamError::key(
                 "node_timeout_s",
                 format!(
-                    "expected a number of seconds, 0 < s ≤ {MAX_NODE_TIMEOUT_S:e}, got {}",
-                    self.node_timeout_s
+                    "expected a number of seconds, {min} ≤ s ≤ {MAX_NODE_TIMEOUT_S:e}, got {}",
+                    railbridge_schemas::params::number(self.node_timeout_s)
                 ),
             ));
         }

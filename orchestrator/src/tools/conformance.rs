@@ -79,15 +79,8 @@ pub struct Args {
     #[arg(long)]
     pub run_id: Option<RunId>,
     /// How long to wait for the node to appear, and for each reply, s.
-    #[arg(long, default_value_t = 30.0, value_parser = seconds)]
+    #[arg(long, default_value_t = 30.0, value_parser = railbridge_schemas::link::timeout_seconds)]
     pub timeout_s: f64,
-}
-
-fn seconds(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(s) if s.is_finite() && s > 0.0 && s <= 1e6 => Ok(s),
-        _ => Err(format!("expected seconds, 0 < S ≤ 1e6, got `{text}`")),
-    }
 }
 
 /// Check 9: what is not sealed for the node gets no reply.
