@@ -26,26 +26,17 @@ fn wait_until(limit: Duration, mut f: impl FnMut() -> bool) -> bool {
     false
 }
 
-/// Kill -9 of a spawned node mid-run: the orchestrator exits non-zero within
-/// 3 s naming the node, the step and the time; timeseries.csv stays a valid
-/// CSV; summary.json says partial; no node process survives.
-#[test]
-fn a_killed_node_is_named_and_the_results_stay_readable() {
-    let dir = tempfile::tempdir().unwrap();
-    let case = case(dir.path(), 600.0);
-    let out = dir.path().join("out");
-    let run_id = format!("killtest{}", std::process::id());
-    let mut orch = Command::new(railbridge_bin())
+/// Starts `case` spawned as run `run_id` into `out`, waits until 50 steps
+/// are written, and returns the orchestrator and the pid of node `mass2`.
+fn start_spawned_run(case: &Path, out: &Path, run_id: &str) -> (std::process::Child, u32) {
+    let orch = Command::new(railbridge_bin())
         .args([
             "run",
             case.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
-            "--placement",
-            "spawned",
-            "--run-id",
-            &run_id,
         ])
+        .args(["--placement", "spawned", "--run-id", run_id])
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
@@ -56,8 +47,23 @@ fn a_killed_node_is_named_and_the_results_stay_readable() {
             .unwrap_or(false)),
         "the run did not start"
     );
-    let victims = pids_with(&[&run_id, "--node-id mass2"]);
+    let victims = pids_with(&[run_id, "--node-id mass2"]);
     assert_eq!(victims.len(), 1, "exactly one mass2 process: {victims:?}");
+    (orch, victims[0])
+}
+
+/// Kill -9 of a spawned node mid-run: the orchestrator exits non-zero within
+/// 3 s naming the node, the step and the time; timeseries.csv stays a valid
+/// CSV; summary.json says partial; no node process survives.
+#[test]
+fn a_killed_node_is_named_and_the_results_stay_readable() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = case(dir.path(), 600.0);
+    let out = dir.path().join("out");
+    let run_id = format!("killtest{}", std::process::id());
+    let (mut orch, victim) = start_spawned_run(&case, &out, &run_id);
+    let ts = out.join("timeseries.csv");
+    let victims = [victim];
     let killed_at = Instant::now();
     // SAFETY: kill(2) on a pid we just found; no memory is involved.
     assert_eq!(unsafe { libc::kill(victims[0] as i32, libc::SIGKILL) }, 0);
@@ -131,26 +137,8 @@ fn a_stopped_node_is_named_as_not_answering_within_the_node_timeout() {
     .unwrap();
     let out = dir.path().join("out");
     let run_id = format!("stoptest{}", std::process::id());
-    let mut orch = Command::new(railbridge_bin())
-        .args([
-            "run",
-            case.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(["--placement", "spawned", "--run-id", &run_id])
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let ts = out.join("timeseries.csv");
-    assert!(
-        wait_until(Duration::from_secs(30), || std::fs::read_to_string(&ts)
-            .map(|s| s.lines().count() > 50)
-            .unwrap_or(false)),
-        "the run did not start"
-    );
-    let victims = pids_with(&[&run_id, "--node-id mass2"]);
-    assert_eq!(victims.len(), 1, "exactly one mass2 process: {victims:?}");
+    let (mut orch, victim) = start_spawned_run(&case, &out, &run_id);
+    let victims = [victim];
     let stopped_at = Instant::now();
     // SAFETY: kill(2) on a pid we just found; no memory is involved.
     assert_eq!(unsafe { libc::kill(victims[0] as i32, libc::SIGSTOP) }, 0);
