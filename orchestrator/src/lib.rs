@@ -32,5 +32,6 @@ pub mod problems;
 pub mod progress;
 pub mod registry;
 pub mod run;
+pub mod safety;
 pub mod tools;
 pub mod validate;
