@@ -1,34 +1,16 @@
 //! Running-safety quantities of a vehicle run, as EN 14363 processes them:
-//! the building blocks a post-processor applies to `timeseries.csv`.
+//! the building blocks a post-processor applies to `timeseries.csv`. The
+//! limits they are read against (Nadal, Prud'homme, wheel unloading) are
+//! `railbridge_contact::limits`.
 //!
 //! - [`sliding_mean`]: the mean over a sliding window of track length
 //!   (EN 14363 takes the guiding forces as 2 m sliding means, so that a
 //!   short impact does not count as a derailment risk). The window of a
 //!   sample covers the `n` samples ending at it, `n = round(2 m / (V Δt))`;
 //!   the first `n − 1` samples have no full window and are left out.
-//! - [`nadal_limit`]: the flange-climb limit of Y/Q (Nadal 1908),
-//!   `(Y/Q)_lim = (tan γ − μ) / (1 + μ tan γ)` for the flange angle γ and the
-//!   friction coefficient μ of the wheel–rail pair; EN 14363 and UIC 518
-//!   take the conventional 0.8 ([`Y_OVER_Q_CONVENTION`]), below Nadal's
-//!   value for the usual flange angles (1.20 for γ = 70°, μ = 0.36).
-//! - [`prudhomme_limit_n`]: the track-shift limit of the wheelset's lateral
-//!   force ΣY (Prud'homme 1967, as EN 14363 writes it),
-//!   `(ΣY)_lim = α (10 kN + P₀/3)` with the static axle load P₀ and α = 1 for
-//!   passenger vehicles and locomotives (0.85 for freight wagons).
-//! - [`wheel_unloading`]: `ΔQ/Q₀ = (Q₀ − Q)/Q₀`, against 0.9 for crosswind
-//!   (EN 14067-6) and 0.6 for twist (EN 14363), [`UNLOADING_LIMIT_CROSSWIND`]
-//!   and [`UNLOADING_LIMIT_TWIST`].
+//! - [`wheel_unloading`]: `ΔQ/Q₀ = (Q₀ − Q)/Q₀` per sample.
 //! - [`peak`]: the largest value of a series, where it occurred.
 //! - [`time_in`]: how long a condition holds (flange contact time).
-
-/// The conventional Y/Q limit of EN 14363 and UIC 518.
-pub const Y_OVER_Q_CONVENTION: f64 = 0.8;
-
-/// The wheel-unloading limit ΔQ/Q₀ under crosswind (EN 14067-6).
-pub const UNLOADING_LIMIT_CROSSWIND: f64 = 0.9;
-
-/// The wheel-unloading limit ΔQ/Q₀ on a twisted track (EN 14363).
-pub const UNLOADING_LIMIT_TWIST: f64 = 0.6;
 
 /// The track length of the sliding means of the guiding forces, m.
 pub const SLIDING_WINDOW_M: f64 = 2.0;
@@ -72,19 +54,6 @@ pub fn sliding_mean(x: &[f64], n: usize) -> Vec<f64> {
         out.push(sum / n as f64);
     }
     out
-}
-
-/// Nadal's limit of Y/Q for flange angle `flange_angle_rad` and friction `mu`.
-pub fn nadal_limit(flange_angle_rad: f64, mu: f64) -> f64 {
-    let t = flange_angle_rad.tan();
-    (t - mu) / (1.0 + mu * t)
-}
-
-/// Prud'homme's limit of the wheelset's lateral force ΣY, N, for the static
-/// axle load `axle_load_n` (N) and the factor `alpha` (1 for passenger
-/// vehicles and locomotives, 0.85 for freight wagons).
-pub fn prudhomme_limit_n(axle_load_n: f64, alpha: f64) -> f64 {
-    alpha * (10e3 + axle_load_n / 3.0)
 }
 
 /// The wheel unloading ΔQ/Q₀ of every sample of the vertical wheel force
@@ -151,37 +120,14 @@ mod tests {
         assert!((m[m.len() - 1] - 0.7).abs() < 1e-12, "{}", m[m.len() - 1]);
     }
 
-    // Reference: Nadal's formula by hand. γ = 60°, μ = 0.3:
-    // (1.732051 − 0.3)/(1 + 0.519615) = 0.942377; γ = 70°, μ = 0.5:
-    // (2.747477 − 0.5)/(1 + 1.373739) = 0.946809; μ = 0: tan γ.
-    #[test]
-    fn nadal_by_hand() {
-        let deg = std::f64::consts::PI / 180.0;
-        assert!((nadal_limit(60.0 * deg, 0.3) - 0.942_377).abs() < 1e-6);
-        assert!((nadal_limit(70.0 * deg, 0.5) - 0.946_809).abs() < 1e-6);
-        // No friction: the limit is tan γ.
-        assert!((nadal_limit(45.0 * deg, 0.0) - 1.0).abs() < 1e-12);
-    }
-
-    // Reference: the Manchester benchmark vehicle (cases/vehicles/manchester.toml:
-    // car body 32 t, bogie frames 2 × 2.615 t, wheelsets 4 × 1.813 t, 4 axles):
-    // P₀ = 9.81 m/s² · 44.482 t / 4 = 109.09 kN; (ΣY)_lim = 10 + 109.09/3 = 46.36 kN.
-    #[test]
-    fn prudhomme_for_the_manchester_axle_load() {
-        let p0: f64 = 9.81 * (32_000.0 + 2.0 * 2_615.0 + 4.0 * 1_813.0) / 4.0;
-        assert!((p0 - 109_092.1).abs() < 1.0, "{p0}");
-        let lim = prudhomme_limit_n(p0, 1.0);
-        assert!((lim - 46_364.0).abs() < 1.0, "{lim}");
-        assert!((prudhomme_limit_n(p0, 0.85) - 0.85 * lim).abs() < 1e-9);
-    }
-
     // Reference: ΔQ/Q₀ by hand for Q₀ = 50 kN.
     #[test]
     fn unloading_by_hand() {
         let u = wheel_unloading(&[50e3, 5e3, 0.0, 60e3], 50e3);
         assert_eq!(u, [0.0, 0.9, 1.0, -0.2]);
         assert_eq!(peak(&u), Some((2, 1.0)));
-        assert!(time_in(&u, 1e-3, |v| v >= UNLOADING_LIMIT_CROSSWIND) > 1.99e-3);
+        let limit = railbridge_contact::limits::UNLOADING_LIMIT_CROSSWIND;
+        assert!(time_in(&u, 1e-3, |v| v >= limit) > 1.99e-3);
     }
 
     #[test]
