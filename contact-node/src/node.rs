@@ -234,6 +234,9 @@ pub struct ModelParts {
 }
 
 /// A problem of the table's rows (building or solving them), under the key `table`.
+/// The shift step of [`ContactNodeConfig::flange_angle_rad`]'s scan, m.
+pub const FLANGE_ANGLE_SCAN_STEP_M: f64 = 0.5e-3;
+
 fn table_error(e: ContactError) -> ContactError {
     ContactError::config("table", e.to_string())
 }
@@ -296,6 +299,26 @@ impl ContactNodeConfig {
             q_n,
             parts.contact_points,
         )
+    }
+
+    /// The steepest contact angle either wheel reaches over the table's range
+    /// of lateral shifts, rad: the flange angle γ of the profile pair that
+    /// Nadal's limit of Y/Q is taken for (`railbridge_contact::limits`). A scan
+    /// every [`FLANGE_ANGLE_SCAN_STEP_M`] (a few dozen geometry rows, no table).
+    pub fn flange_angle_rad(&self) -> Result<f64, ContactError> {
+        let parts = self.check()?;
+        let rows = parts.table.row_count().map_err(table_error)?;
+        let (first, last) = (parts.table.shift(0), parts.table.shift(rows - 1));
+        let steps = ((last - first) / FLANGE_ANGLE_SCAN_STEP_M).ceil().max(1.0) as usize;
+        let mut steepest: f64 = 0.0;
+        for i in 0..=steps {
+            let shift = (first + i as f64 * FLANGE_ANGLE_SCAN_STEP_M).min(last);
+            let row = parts.pair.row(shift, &parts.table).map_err(table_error)?;
+            for side in [Side::Left, Side::Right] {
+                steepest = steepest.max(row.wheel(side).contact_angle_rad.abs());
+            }
+        }
+        Ok(steepest)
     }
 
     /// The lateral shifts (m; left positive, right negative) at which the

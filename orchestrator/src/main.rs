@@ -122,6 +122,7 @@ enum Command {
     Modes(railbridge::tools::modes::Args),
     Contact(railbridge::tools::contact::Args),
     Plot(railbridge::tools::plot::Args),
+    Safety(railbridge::tools::safety::Args),
     /// Multibody vehicle: static equilibrium and linear modes.
     Vehicle(railbridge::tools::vehicle::Args),
 }
@@ -177,6 +178,7 @@ fn main() -> ExitCode {
         Command::Modes(a) => railbridge::tools::modes::run(a),
         Command::Contact(a) => railbridge::tools::contact::run(a),
         Command::Plot(a) => railbridge::tools::plot::run(a),
+        Command::Safety(a) => railbridge::tools::safety::run(a),
         Command::Vehicle(a) => railbridge::tools::vehicle::run(a),
     };
     match result {

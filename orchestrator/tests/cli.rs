@@ -315,3 +315,47 @@ fn node_idle_timeouts_out_of_range_are_refused() {
         );
     }
 }
+
+/// `railbridge safety DIR` on what is not a vehicle–bridge run: no directory,
+/// a summary without the running-safety inputs (an oscillator run), a
+/// timeseries that is not one — each exits 2 naming the file and what is missing.
+#[test]
+fn safety_on_what_is_not_a_vehicle_run_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let safety = |d: &Path| {
+        let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
+            .args(["safety", d.to_str().unwrap()])
+            .output()
+            .unwrap();
+        (
+            o.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (code, err) = safety(&dir.path().join("nowhere"));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("summary.json"), "{err}");
+    std::fs::write(
+        dir.path().join("summary.json"),
+        r#"{"status": "completed"}"#,
+    )
+    .unwrap();
+    let (code, err) = safety(dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("running_safety_inputs"), "{err}");
+    std::fs::write(
+        dir.path().join("summary.json"),
+        r#"{"running_safety_inputs": {"speed_m_s": 2.0, "start_x_m": 0.0,
+            "static_wheel_load_n": 5e4, "axle_load_n": 1e5, "friction": 0.3,
+            "flange_angle_rad": 1.2, "left_onset_m": 0.005, "right_onset_m": -0.005}}"#,
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("timeseries.csv"), "t,x1\n0,1\n0.1,2\n").unwrap();
+    let (code, err) = safety(dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("timeseries.csv") && err.contains("ws1_y_m"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}

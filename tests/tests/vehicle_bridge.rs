@@ -237,6 +237,39 @@ fn a_vehicle_on_rigid_track_stays_in_static_equilibrium() {
             assert!(row[az].abs() < 1e-3, "car body at rest: {}", row[az]);
         }
     }
+    // The running-safety assessment of the same run: at rest in equilibrium
+    // nothing is near a limit; its inputs are the run's (Q₀ = m g / 8, the
+    // steepest contact angle of the S1002 flange on the 1:40 UIC60 near 70°).
+    let out = dir.path().join("out");
+    let o = std::process::Command::new(railbridge_bin())
+        .args(["safety", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("running_safety.json")).unwrap())
+            .unwrap();
+    let f = |path: &[&str]| {
+        path.iter()
+            .fold(&a, |v, k| &v[*k])
+            .as_f64()
+            .unwrap_or_else(|| panic!("{path:?} in {a}"))
+    };
+    let q0 = f(&["inputs", "static_wheel_load_n"]);
+    assert!((q0 - q_ref).abs() <= 1e-3 * q_ref, "{q0}");
+    assert!((f(&["inputs", "axle_load_n"]) - 2.0 * q0).abs() < 1e-6);
+    let gamma = f(&["inputs", "flange_angle_rad"]).to_degrees();
+    eprintln!("flange angle of the S1002/UIC60 pair: {gamma:.2}°");
+    assert!((60.0..80.0).contains(&gamma), "{gamma}°");
+    assert!(f(&["wheel_unloading", "max"]).abs() < 1e-3);
+    // Each wheel leans on its coned tread: Y/Q at rest is about the tangent
+    // of the tread's contact angle (a few hundredths); the pair cancels in ΣY.
+    let yq = f(&["y_over_q_2m", "max"]);
+    eprintln!("Y/Q at rest {yq:.4}");
+    assert!(yq > 0.0 && yq < 0.1, "{yq}");
+    assert!(f(&["sum_y_2m_n", "max"]) < 1.0);
+    assert_eq!(a["passed"], true);
+    assert_eq!(f(&["flange_contact_s", "max"]), 0.0);
 }
 
 /// Reference: the definition of the rigid track (`[bridge] rigid_track = true`,

@@ -254,6 +254,25 @@ impl Problem for VehicleBridge {
             FLANGE_CONTACT.into(),
             serde_json::to_value(flange).expect("plain data serializes"),
         );
+        let q0 = vehicle
+            .mean_static_wheel_load_n()
+            .map_err(|e| SectionError::key("vehicle", e))?;
+        let safety = crate::safety::SafetyInputs {
+            speed_m_s: vehicle.speed_m_s,
+            start_x_m: vehicle.start_x_m,
+            static_wheel_load_n: q0,
+            axle_load_n: 2.0 * q0,
+            friction: contact.material.friction,
+            flange_angle_rad: contact
+                .flange_angle_rad()
+                .map_err(|e| SectionError::key("contact", e.to_string()))?,
+            left_onset_m,
+            right_onset_m,
+        };
+        facts.insert(
+            crate::safety::SAFETY_INPUTS.into(),
+            serde_json::to_value(safety).expect("plain data serializes"),
+        );
         Ok(Plan {
             nodes: vec![
                 NodeSpec::new("vehicle", railbridge_vehicle::node::KIND, 0, &vehicle)?,

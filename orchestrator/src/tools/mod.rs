@@ -12,6 +12,7 @@
 //! | `vehicle.rs` | `railbridge vehicle`: statics, modes and hunting of a vehicle |
 //! | `contact.rs` | `railbridge contact`: contact tables, patches, sweeps |
 //! | `plot.rs` | `railbridge plot`: time histories of runs (drawing in `chart.rs`) |
+//! | `safety.rs` | `railbridge safety`: running-safety assessment of a run |
 //! | `bench.rs` | `railbridge bench`: benchmarks that print figures |
 //! | `certs.rs` | throwaway TLS certificates (`bench link --tls`, tests) |
 //! | `conformance.rs` | `railbridge conformance`: an external node through the node contract |
@@ -27,6 +28,7 @@ pub mod modes;
 pub mod node;
 pub mod plot;
 pub mod router;
+pub mod safety;
 pub mod sweep;
 pub mod track;
 pub mod trains;
