@@ -270,6 +270,10 @@ fn a_vehicle_on_rigid_track_stays_in_static_equilibrium() {
     assert!(f(&["sum_y_2m_n", "max"]) < 1.0);
     assert_eq!(a["passed"], true);
     assert_eq!(f(&["flange_contact_s", "max"]), 0.0);
+    // The run made the same assessment at its end, in summary.json.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["running_safety"], a);
 }
 
 /// Reference: the definition of the rigid track (`[bridge] rigid_track = true`,

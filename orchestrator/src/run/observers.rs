@@ -342,10 +342,38 @@ impl Observer for SummaryJson {
                 s.error = Some(e.clone());
             }
         }
+        self.assess_running_safety();
         self.finished = true;
         self.write()
     }
 }
+
+impl SummaryJson {
+    /// A vehicle–bridge run (its facts hold the running-safety inputs): the
+    /// assessment of its `timeseries.csv`, beside this file, as
+    /// `running_safety` (what `railbridge safety DIR` writes; an error
+    /// message there when the series cannot be assessed, e.g. no steps).
+    fn assess_running_safety(&mut self) {
+        let facts = &mut self.summary.facts;
+        let Some(inputs) = facts.get(crate::safety::SAFETY_INPUTS).cloned() else {
+            return;
+        };
+        let csv = self.path.with_file_name("timeseries.csv");
+        let assessment = serde_json::from_value::<crate::safety::SafetyInputs>(inputs)
+            .map_err(|e| e.to_string())
+            .and_then(|inputs| {
+                let text = std::fs::read_to_string(&csv)
+                    .map_err(|e| format!("cannot read {}: {e}", csv.display()))?;
+                crate::safety::assess(&text, &inputs)
+            })
+            .and_then(|a| serde_json::to_value(a).map_err(|e| e.to_string()))
+            .unwrap_or_else(|e| serde_json::json!({ "error": e }));
+        facts.insert(RUNNING_SAFETY.into(), assessment);
+    }
+}
+
+/// The key of the running-safety assessment in `summary.json`.
+pub const RUNNING_SAFETY: &str = "running_safety";
 
 /// The progress bar of a run: drawn on a terminal, invisible otherwise.
 pub struct Progress {
