@@ -262,6 +262,18 @@ fn problems(f: &Fixture, o: &Outcome) -> Vec<String> {
     if o.stderr.contains('\x1b') || o.stdout.contains('\x1b') {
         p.push("ANSI escape codes in a pipe".to_string());
     }
+    // Our own message (the `error:` line; zenoh's log lines are theirs) reads
+    // cleanly: no run of spaces from a broken line continuation, and the
+    // same key not named twice in a row.
+    if let Some(line) = o.stderr.lines().find(|l| l.starts_with("error: ")) {
+        if line.contains("  ") {
+            p.push("a run of spaces in the message".to_string());
+        }
+        let keys: Vec<&str> = line.split('`').skip(1).step_by(2).collect();
+        if keys.windows(2).any(|w| w[0] == w[1]) {
+            p.push("the message names the same thing twice in a row".to_string());
+        }
+    }
     if o.stdout.lines().any(|l| l.contains(": valid (")) {
         p.push("stdout reports the file valid".to_string());
     }
