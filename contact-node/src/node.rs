@@ -291,14 +291,7 @@ impl ContactNodeConfig {
     /// bit for bit, from the table rows around zero shift only
     /// ([`crate::wheel::static_axle_height_m`]).
     pub fn static_axle_height_m(&self, q_n: f64) -> Result<f64, ContactError> {
-        let parts = self.check()?;
-        crate::wheel::static_axle_height_m(
-            &parts.pair,
-            &parts.table,
-            &parts.parameters.material,
-            q_n,
-            parts.contact_points,
-        )
+        self.check()?.static_axle_height_m(q_n)
     }
 
     /// The steepest contact angle either wheel reaches over the table's range
@@ -306,19 +299,7 @@ impl ContactNodeConfig {
     /// Nadal's limit of Y/Q is taken for (`railbridge_contact::limits`). A scan
     /// every [`FLANGE_ANGLE_SCAN_STEP_M`] (a few dozen geometry rows, no table).
     pub fn flange_angle_rad(&self) -> Result<f64, ContactError> {
-        let parts = self.check()?;
-        let rows = parts.table.row_count().map_err(table_error)?;
-        let (first, last) = (parts.table.shift(0), parts.table.shift(rows - 1));
-        let steps = ((last - first) / FLANGE_ANGLE_SCAN_STEP_M).ceil().max(1.0) as usize;
-        let mut steepest: f64 = 0.0;
-        for i in 0..=steps {
-            let shift = (first + i as f64 * FLANGE_ANGLE_SCAN_STEP_M).min(last);
-            let row = parts.pair.row(shift, &parts.table).map_err(table_error)?;
-            for side in [Side::Left, Side::Right] {
-                steepest = steepest.max(row.wheel(side).contact_angle_rad.abs());
-            }
-        }
-        Ok(steepest)
+        self.check()?.flange_angle_rad()
     }
 
     /// The lateral shifts (m; left positive, right negative) at which the
@@ -327,11 +308,46 @@ impl ContactNodeConfig {
     /// ([`ProfilePair::flange_onset`], a few dozen geometry rows), within one
     /// table step of [`GeometryTable::flange_onset`] of the node's table.
     pub fn flange_onsets(&self) -> Result<(Option<f64>, Option<f64>), ContactError> {
-        let parts = self.check()?;
+        self.check()?.flange_onsets()
+    }
+}
+
+/// What the planning asks of a checked configuration: each of these reads
+/// no file and builds no table, so a plan checks the configuration once
+/// ([`ContactNodeConfig::check`]) and asks them all of its parts.
+impl ModelParts {
+    /// [`ContactNodeConfig::static_axle_height_m`].
+    pub fn static_axle_height_m(&self, q_n: f64) -> Result<f64, ContactError> {
+        crate::wheel::static_axle_height_m(
+            &self.pair,
+            &self.table,
+            &self.parameters.material,
+            q_n,
+            self.contact_points,
+        )
+    }
+
+    /// [`ContactNodeConfig::flange_angle_rad`].
+    pub fn flange_angle_rad(&self) -> Result<f64, ContactError> {
+        let rows = self.table.row_count().map_err(table_error)?;
+        let (first, last) = (self.table.shift(0), self.table.shift(rows - 1));
+        let steps = ((last - first) / FLANGE_ANGLE_SCAN_STEP_M).ceil().max(1.0) as usize;
+        let mut steepest: f64 = 0.0;
+        for i in 0..=steps {
+            let shift = (first + i as f64 * FLANGE_ANGLE_SCAN_STEP_M).min(last);
+            let row = self.pair.row(shift, &self.table).map_err(table_error)?;
+            for side in [Side::Left, Side::Right] {
+                steepest = steepest.max(row.wheel(side).contact_angle_rad.abs());
+            }
+        }
+        Ok(steepest)
+    }
+
+    /// [`ContactNodeConfig::flange_onsets`].
+    pub fn flange_onsets(&self) -> Result<(Option<f64>, Option<f64>), ContactError> {
         let onset = |side| {
-            parts
-                .pair
-                .flange_onset(side, &parts.table)
+            self.pair
+                .flange_onset(side, &self.table)
                 .map_err(table_error)
         };
         Ok((onset(Side::Left)?, onset(Side::Right)?))

@@ -91,7 +91,7 @@ use railbridge_bridge::section::BridgeSection;
 use railbridge_bridge::track::TrackConfig;
 use railbridge_contact::error::ContactError;
 use railbridge_contact::irregularity::IrregularitySamples;
-use railbridge_contact::node::{ContactNodeConfig, ContactParticipant};
+use railbridge_contact::node::ContactNodeConfig;
 use railbridge_contact::section::ContactSection;
 use railbridge_schemas::files::SectionError;
 use railbridge_schemas::participant::Participant;
@@ -207,24 +207,20 @@ impl Problem for VehicleBridge {
             }
         }
         check_node::<VehicleParticipant>("vehicle", &vehicle)?;
-        // The contact's own check first, for the key of its error.
-        contact.check().map_err(contact_error)?;
-        check_node::<ContactParticipant>("contact", &contact)?;
-        let (left_onset_m, right_onset_m) = contact
+        // The contact node's cheap check (what `ContactParticipant::check`
+        // runs), once: its parts answer the planning's questions below, and
+        // its error keeps the key.
+        let parts = contact.check().map_err(contact_error)?;
+        let (left_onset_m, right_onset_m) = parts
             .flange_onsets()
             .map_err(|e| SectionError::key("contact", e.to_string()))?;
-        let static_wheel_load_n = || {
-            vehicle
-                .mean_static_wheel_load_n()
-                .map_err(|e| SectionError::key("vehicle", e))
-        };
+        let q0 = vehicle
+            .mean_static_wheel_load_n()
+            .map_err(|e| SectionError::key("vehicle", e))?;
         if let Some(track) = &track {
             // The track starts deflected under the load the wheelsets are
             // placed for (railbridge_bridge::track::coupled, "Start").
-            let start = match track.start_wheel_load_n {
-                Some(q) => q,
-                None => static_wheel_load_n()?,
-            };
+            let start = track.start_wheel_load_n.unwrap_or(q0);
             bridge.track = Some(TrackConfig {
                 irregularities: None,
                 start_wheel_load_n: Some(start),
@@ -232,8 +228,8 @@ impl Problem for VehicleBridge {
             });
         }
         if vehicle.static_wheelset_height_m.is_none() {
-            let q = static_wheel_load_n()?;
-            let h = contact.static_axle_height_m(q).map_err(|e| {
+            let q = q0;
+            let h = parts.static_axle_height_m(q).map_err(|e| {
                 SectionError::key(
                     "contact",
                     format!("cannot place the wheelsets for the static wheel load {q:.1} N: {e}"),
@@ -254,16 +250,13 @@ impl Problem for VehicleBridge {
             FLANGE_CONTACT.into(),
             serde_json::to_value(flange).expect("plain data serializes"),
         );
-        let q0 = vehicle
-            .mean_static_wheel_load_n()
-            .map_err(|e| SectionError::key("vehicle", e))?;
         let safety = crate::safety::SafetyInputs {
             speed_m_s: vehicle.speed_m_s,
             start_x_m: vehicle.start_x_m,
             static_wheel_load_n: q0,
             axle_load_n: 2.0 * q0,
             friction: contact.material.friction,
-            flange_angle_rad: contact
+            flange_angle_rad: parts
                 .flange_angle_rad()
                 .map_err(|e| SectionError::key("contact", e.to_string()))?,
             left_onset_m,
