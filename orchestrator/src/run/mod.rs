@@ -214,24 +214,18 @@ fn placement_of(case: &Case, opts: &RunOptions) -> Result<placement::PlacementSe
     if let Some(listen) = &opts.listen {
         p.listen = listen.clone();
     }
-    let (file, prefix) = match &opts.tls {
-        Some(t) => {
-            p.tls = Some(t.clone());
-            (PathBuf::from("--tls-ca/--tls-cert/--tls-key"), "")
-        }
-        None => (opts.case_path.clone(), "placement.tls."),
-    };
-    // The case's own files were found relative to it by `Case::load`.
-    if let Some(t) = &p.tls {
-        for (key, path) in [
-            ("ca_file", &t.ca_file),
-            ("cert_file", &t.cert_file),
-            ("key_file", &t.key_file),
+    // The case's own TLS files were found and checked by `Case::load`; the
+    // command line's are checked here.
+    if let Some(t) = &opts.tls {
+        p.tls = Some(t.clone());
+        for (flag, path) in [
+            ("--tls-ca", &t.ca_file),
+            ("--tls-cert", &t.cert_file),
+            ("--tls-key", &t.key_file),
         ] {
             if !path.is_file() {
-                return Err(InputError::key(
-                    &file,
-                    &format!("{prefix}{key}"),
+                return Err(InputError::new(
+                    flag,
                     format!(
                         "expected a readable PEM file, {} is not one",
                         path.display()
