@@ -229,6 +229,13 @@ impl Best {
     }
 }
 
+/// [`assess`] of the `timeseries.csv` at `path`.
+pub fn assess_file(path: &std::path::Path, inputs: &SafetyInputs) -> Result<RunningSafety, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    assess(&text, inputs)
+}
+
 /// Assesses the run whose `timeseries.csv` is `text` (module docs): the
 /// sliding means over [`SLIDING_WINDOW_M`], the limits of
 /// `railbridge_contact::limits` for `inputs`.
@@ -254,7 +261,6 @@ pub fn assess(text: &str, inputs: &SafetyInputs) -> Result<RunningSafety, String
         Best::default(),
         Best::default(),
     );
-    let mut flange_time = (0.0_f64, None, None);
     for w in 1..=wheelsets {
         let y_ws = cols.get(&format!("ws{w}_y_m"))?;
         let abs: Vec<f64> = y_ws.iter().map(|v| v.abs()).collect();
@@ -287,9 +293,7 @@ pub fn assess(text: &str, inputs: &SafetyInputs) -> Result<RunningSafety, String
                     dt,
                     |v| if onset > 0.0 { v >= onset } else { v <= onset },
                 );
-                if flange_time.1.is_none() || secs > flange_time.0 {
-                    flange_time = (secs, Some(w), Some(side));
-                }
+                flange.offer(&[secs], 0, Some(w), Some(side));
             }
             forces.push(y);
         }
@@ -301,9 +305,6 @@ pub fn assess(text: &str, inputs: &SafetyInputs) -> Result<RunningSafety, String
         let mean: Vec<f64> = sliding_mean(&sum, n).iter().map(|v| v.abs()).collect();
         sum_y.offer(&mean, n - 1, Some(w), None);
     }
-    flange.found = flange_time
-        .1
-        .map(|w| (flange_time.0, 0, Some(w), flange_time.2));
     let (mut ay, mut az) = (Best::default(), Best::default());
     for (best, name) in [(&mut ay, "carbody_ay_m_s2"), (&mut az, "carbody_az_m_s2")] {
         let abs: Vec<f64> = cols.get(name)?.iter().map(|v| v.abs()).collect();

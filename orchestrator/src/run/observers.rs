@@ -361,11 +361,7 @@ impl SummaryJson {
         let csv = self.path.with_file_name("timeseries.csv");
         let assessment = serde_json::from_value::<crate::safety::SafetyInputs>(inputs)
             .map_err(|e| e.to_string())
-            .and_then(|inputs| {
-                let text = std::fs::read_to_string(&csv)
-                    .map_err(|e| format!("cannot read {}: {e}", csv.display()))?;
-                crate::safety::assess(&text, &inputs)
-            })
+            .and_then(|inputs| crate::safety::assess_file(&csv, &inputs))
             .and_then(|a| serde_json::to_value(a).map_err(|e| e.to_string()))
             .unwrap_or_else(|e| serde_json::json!({ "error": e }));
         facts.insert(RUNNING_SAFETY.into(), assessment);

@@ -49,9 +49,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             serde_json::from_value(v).map_err(|e| InputError::key(&summary_path, SAFETY_INPUTS, e))
         })?;
     let csv_path = args.dir.join("timeseries.csv");
-    let csv = std::fs::read_to_string(&csv_path)
-        .map_err(|e| InputError::new(&csv_path, format!("cannot read it: {e}")))?;
-    let assessment = safety::assess(&csv, &inputs).map_err(|e| InputError::new(&csv_path, e))?;
+    let assessment =
+        safety::assess_file(&csv_path, &inputs).map_err(|e| InputError::new(&csv_path, e))?;
     let json = serde_json::to_string_pretty(&assessment)?;
     let out = args.dir.join("running_safety.json");
     std::fs::write(&out, format!("{json}\n"))
