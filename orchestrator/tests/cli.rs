@@ -6,17 +6,24 @@ use std::process::Command;
 
 const GOOD: &str = include_str!("../../cases/two-mass-oscillator.toml");
 
-fn validate(dir: &Path, text: &str) -> (i32, String) {
-    let p = dir.join("case.toml");
-    std::fs::write(&p, text).unwrap();
+/// `railbridge ARGS…`: the exit code (−1 for a signal), stdout and stderr.
+fn railbridge(args: &[&str]) -> (i32, String, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
-        .args(["validate", p.to_str().unwrap()])
+        .args(args)
         .output()
         .unwrap();
     (
         o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
         String::from_utf8_lossy(&o.stderr).into_owned(),
     )
+}
+
+fn validate(dir: &Path, text: &str) -> (i32, String) {
+    let p = dir.join("case.toml");
+    std::fs::write(&p, text).unwrap();
+    let (code, _, err) = railbridge(&["validate", p.to_str().unwrap()]);
+    (code, err)
 }
 
 #[test]
@@ -209,17 +216,7 @@ fn plot_on_bad_input_names_the_problem_and_exits_2() {
 fn validate_knows_every_kind_of_case_file() {
     let cases = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases");
     let dir = tempfile::tempdir().unwrap();
-    let validate_file = |p: &Path| {
-        let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
-            .args(["validate", p.to_str().unwrap()])
-            .output()
-            .unwrap();
-        (
-            o.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&o.stdout).into_owned(),
-            String::from_utf8_lossy(&o.stderr).into_owned(),
-        )
-    };
+    let validate_file = |p: &Path| railbridge(&["validate", p.to_str().unwrap()]);
     // (shipped file, what it is, a change that breaks it, the key the error names)
     let kinds: &[(&str, &str, (&str, &str), &str)] = &[
         (
@@ -323,14 +320,8 @@ fn node_idle_timeouts_out_of_range_are_refused() {
 fn safety_on_what_is_not_a_vehicle_run_exits_2() {
     let dir = tempfile::tempdir().unwrap();
     let safety = |d: &Path| {
-        let o = Command::new(env!("CARGO_BIN_EXE_railbridge"))
-            .args(["safety", d.to_str().unwrap()])
-            .output()
-            .unwrap();
-        (
-            o.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&o.stderr).into_owned(),
-        )
+        let (code, _, err) = railbridge(&["safety", d.to_str().unwrap()]);
+        (code, err)
     };
     let (code, err) = safety(&dir.path().join("nowhere"));
     assert_eq!(code, 2, "{err}");

@@ -63,10 +63,9 @@ fn a_killed_node_is_named_and_the_results_stay_readable() {
     let run_id = format!("killtest{}", std::process::id());
     let (mut orch, victim) = start_spawned_run(&case, &out, &run_id);
     let ts = out.join("timeseries.csv");
-    let victims = [victim];
     let killed_at = Instant::now();
     // SAFETY: kill(2) on a pid we just found; no memory is involved.
-    assert_eq!(unsafe { libc::kill(victims[0] as i32, libc::SIGKILL) }, 0);
+    assert_eq!(unsafe { libc::kill(victim as i32, libc::SIGKILL) }, 0);
     let mut exited = false;
     while killed_at.elapsed() < Duration::from_secs(3) {
         if orch.try_wait().unwrap().is_some() {
@@ -138,10 +137,9 @@ fn a_stopped_node_is_named_as_not_answering_within_the_node_timeout() {
     let out = dir.path().join("out");
     let run_id = format!("stoptest{}", std::process::id());
     let (mut orch, victim) = start_spawned_run(&case, &out, &run_id);
-    let victims = [victim];
     let stopped_at = Instant::now();
     // SAFETY: kill(2) on a pid we just found; no memory is involved.
-    assert_eq!(unsafe { libc::kill(victims[0] as i32, libc::SIGSTOP) }, 0);
+    assert_eq!(unsafe { libc::kill(victim as i32, libc::SIGSTOP) }, 0);
     let limit = Duration::from_secs_f64(timeout_s + 3.0);
     let exited = wait_until(limit, || orch.try_wait().unwrap().is_some());
     let waited = stopped_at.elapsed();
@@ -152,8 +150,8 @@ fn a_stopped_node_is_named_as_not_answering_within_the_node_timeout() {
     // Whatever happened, the stopped process must not outlive the test.
     // SAFETY: as above; the pid may be gone already, which is fine.
     unsafe {
-        libc::kill(victims[0] as i32, libc::SIGKILL);
-        libc::kill(victims[0] as i32, libc::SIGCONT);
+        libc::kill(victim as i32, libc::SIGKILL);
+        libc::kill(victim as i32, libc::SIGCONT);
     }
     let mut stderr = String::new();
     std::io::Read::read_to_string(&mut orch.stderr.take().unwrap(), &mut stderr).unwrap();
