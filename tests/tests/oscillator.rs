@@ -333,3 +333,49 @@ fn unconverged_steps_are_counted_not_logged_one_by_one() {
     assert_eq!(summary["steps_completed"], 500);
     assert_eq!(summary["steps_not_converged"], 500);
 }
+
+/// IQN-IMVJ keeps its inverse Jacobian from step to step. Reference: the
+/// oscillator's coupling is linear, so the kept Jacobian is exact once a few
+/// steps have spanned the coupling data, and every later step converges in
+/// two iterations (one update) — fewer than Aitken's; the converged data is
+/// the same fixed point, so the results equal Aitken's to the coupling
+/// tolerance (1e-12 absolute on forces ~1 N: compared to 1e-9 m).
+#[test]
+fn iqn_imvj_converges_in_two_iterations_on_the_linear_oscillator() {
+    let dir = tempfile::tempdir().unwrap();
+    let imvj = STRICT_COUPLING.replace(
+        "{ kind = \"aitken\", initial_relaxation = 0.5 }",
+        "{ kind = \"iqn-imvj\", initial_relaxation = 0.5 }",
+    );
+    assert_ne!(imvj, STRICT_COUPLING);
+    let mut runs = Vec::new();
+    for (name, coupling) in [("aitken", STRICT_COUPLING), ("imvj", imvj.as_str())] {
+        let case = write_case(
+            dir.path(),
+            &format!("{name}.toml"),
+            &oscillator_case(&OSC, 0.001, 0.5, -0.05, coupling),
+        );
+        let out = dir.path().join(name);
+        let (header, rows) = run_ok(&case, &out, "in-process");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        runs.push((header, rows, summary));
+    }
+    let (header, aitken, s_aitken) = &runs[0];
+    let (_, imvj, s_imvj) = &runs[1];
+    let it = header.iter().position(|h| h == "iterations").unwrap();
+    assert!(
+        imvj[10..].iter().all(|r| r[it] <= 2.0),
+        "every step after the first ten converges in two iterations"
+    );
+    let (mi, ma) = (
+        s_imvj["iterations_mean"].as_f64().unwrap(),
+        s_aitken["iterations_mean"].as_f64().unwrap(),
+    );
+    assert!(mi < ma, "IQN-IMVJ {mi} iterations per step, Aitken {ma}");
+    let x1 = header.iter().position(|h| h == "x1").unwrap();
+    for (a, b) in aitken.iter().zip(imvj) {
+        assert!((a[x1] - b[x1]).abs() < 1e-9, "x1 {} vs {}", a[x1], b[x1]);
+    }
+}

@@ -101,12 +101,13 @@ fn spawned_and_in_process_vehicle_bridge_runs_are_bit_identical() {
     let ta = std::fs::read(a.join("timeseries.csv")).unwrap();
     let tb = std::fs::read(b.join("timeseries.csv")).unwrap();
     assert!(ta == tb, "spawned and in-process timeseries.csv differ");
-    // In-process nodes on the orchestrator's session answer inside zenoh's
-    // delivery callback: the same numbers again.
-    let shared = dir.path().join("case-shared.toml");
+    // In-process nodes on the orchestrator's session (the default) answer
+    // inside zenoh's delivery callback; with their own sessions they talk
+    // over loopback TCP: the same numbers again.
+    let shared = dir.path().join("case-own.toml");
     let text = std::fs::read_to_string(&c).unwrap().replace(
         "mode = \"in-process\"",
-        "mode = \"in-process\"\nin_process_session = \"shared\"",
+        "mode = \"in-process\"\nin_process_session = \"own\"",
     );
     std::fs::write(&shared, text).unwrap();
     let s = dir.path().join("shared");
@@ -114,7 +115,7 @@ fn spawned_and_in_process_vehicle_bridge_runs_are_bit_identical() {
     let ts = std::fs::read(s.join("timeseries.csv")).unwrap();
     assert!(
         ta == ts,
-        "spawned and in-process (shared session) timeseries.csv differ"
+        "spawned and in-process (own sessions) timeseries.csv differ"
     );
     let uz = column(&header, &format!("deck_uz_m@{}", SPAN_M / 2.0));
     assert!(

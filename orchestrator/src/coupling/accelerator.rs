@@ -11,8 +11,9 @@
 //! converge, and [`Accelerator::end_step`] when the step converged.
 //!
 //! Implementations: [`super::relaxation::ConstantRelaxation`] (none and
-//! constant), [`super::aitken::Aitken`], [`super::iqn_ils::IqnIls`]; each is
-//! named by one arm of [`super::settings::Acceleration`].
+//! constant), [`super::aitken::Aitken`], [`super::iqn_ils::IqnIls`],
+//! [`super::iqn_imvj::IqnImvj`]; each is named by one arm of
+//! [`super::settings::Acceleration`].
 
 /// Forms the next iterate of the coupling data (module docs).
 pub trait Accelerator: Send {

@@ -30,7 +30,7 @@
 //!   QR2 filter), which keeps the least-squares problem well conditioned.
 
 use super::accelerator::Accelerator;
-use super::vector::{dot, norm};
+use super::qr::GramCache;
 use std::collections::VecDeque;
 
 /// One secant pair: (ΔR, ΔX̃), unscaled.
@@ -50,6 +50,11 @@ pub struct IqnIls {
     previous: Option<(Vec<f64>, Vec<f64>)>,
     /// Per-value scale factors of this step.
     scale: Vec<f64>,
+    /// The scaled ΔR of the model and their inner products: the past
+    /// steps' first (as of [`Accelerator::start_step`]), then this step's.
+    gram: GramCache,
+    /// How many of the cached columns are past steps'.
+    past_in_cache: usize,
 }
 
 impl IqnIls {
@@ -64,6 +69,8 @@ impl IqnIls {
             past: VecDeque::new(),
             previous: None,
             scale: Vec::new(),
+            gram: GramCache::default(),
+            past_in_cache: 0,
         }
     }
 
@@ -73,34 +80,55 @@ impl IqnIls {
         if let Some((r_prev, xt_prev)) = self.previous.take() {
             let dr: Vec<f64> = r.iter().zip(&r_prev).map(|(a, b)| a - b).collect();
             let dx: Vec<f64> = x_tilde.iter().zip(&xt_prev).map(|(a, b)| a - b).collect();
-            if dr.iter().any(|v| *v != 0.0) {
+            if dr.iter().any(|v| *v != 0.0) && dr.len() == self.scale.len() {
+                self.gram.push(self.scaled(&dr));
                 self.current.push((dr, dx));
             }
         }
         self.previous = Some((r.to_vec(), x_tilde.to_vec()));
-        let columns: Vec<&Column> = self
-            .current
-            .iter()
+        // The model's columns, newest first: this step's (cache indices
+        // after the past ones), then the past steps'.
+        let n_past = self.past_in_cache;
+        let order: Vec<usize> = (n_past..n_past + self.current.len())
             .rev()
-            .chain(self.past.iter().flat_map(|s| s.iter().rev()))
-            .filter(|(dr, _)| dr.len() == r.len())
+            .chain(0..n_past)
             .collect();
-        match self.solve(&columns, r) {
-            Some(alpha) => {
-                let mut next = x_tilde.to_vec();
-                for (a, (_, dx)) in alpha {
-                    for (n, d) in next.iter_mut().zip(dx) {
-                        *n += a * d;
-                    }
-                }
-                next
-            }
-            None => x
+        let factor = self.gram.factor(&order, self.filter);
+        if factor.is_empty() {
+            return x
                 .iter()
                 .zip(r)
                 .map(|(xi, ri)| xi + self.initial_relaxation * ri)
-                .collect(),
+                .collect();
         }
+        // α = −R⁻¹ Qᵀ S r, x_{k+1} = x̃ + W α.
+        let z = self.gram.solve_scaled(&factor, &self.scaled(r));
+        let mut next = x_tilde.to_vec();
+        for (z, &c) in z.iter().zip(factor.kept()) {
+            let dx = if c < n_past {
+                &self.past_columns()[c].1
+            } else {
+                &self.current[c - n_past].1
+            };
+            for (n, d) in next.iter_mut().zip(dx) {
+                *n -= z * d;
+            }
+        }
+        next
+    }
+
+    /// `v` scaled by this step's factors.
+    fn scaled(&self, v: &[f64]) -> Vec<f64> {
+        v.iter().zip(&self.scale).map(|(a, k)| a * k).collect()
+    }
+
+    /// The past steps' columns, most recent step first, each step's newest first.
+    fn past_columns(&self) -> Vec<&Column> {
+        self.past
+            .iter()
+            .flat_map(|s| s.iter().rev())
+            .filter(|(dr, _)| dr.len() == self.scale.len())
+            .collect()
     }
 }
 
@@ -112,6 +140,17 @@ impl Accelerator for IqnIls {
         self.current.clear();
         self.scale.clear();
         self.scale.extend_from_slice(scale);
+        // The past columns, scaled for this step, and their inner products.
+        let past: Vec<Vec<f64>> = self
+            .past_columns()
+            .iter()
+            .map(|(dr, _)| self.scaled(dr))
+            .collect();
+        self.past_in_cache = past.len();
+        self.gram.clear();
+        for c in past {
+            self.gram.push(c);
+        }
     }
 
     fn next(&mut self, x: &mut [f64], x_tilde: &[f64], r: &[f64]) {
@@ -151,66 +190,10 @@ impl Accelerator for IqnIls {
     }
 }
 
-impl IqnIls {
-    /// α of min ‖V α + r‖ on the scaled data, with the QR filter; the weights
-    /// paired with the columns they multiply. `None` without usable columns.
-    fn solve<'a>(&self, columns: &[&'a Column], r: &[f64]) -> Option<Vec<(f64, &'a Column)>> {
-        let s = |v: &[f64]| -> Vec<f64> {
-            v.iter()
-                .zip(&self.scale)
-                .map(|(a, k)| a * k)
-                .collect::<Vec<_>>()
-        };
-        // Modified Gram–Schmidt, newest column first, with the filter.
-        let mut q: Vec<Vec<f64>> = Vec::new();
-        let mut rmat: Vec<Vec<f64>> = Vec::new(); // column j of R (length j + 1)
-        let mut kept: Vec<&Column> = Vec::new();
-        for &col in columns {
-            let mut v = s(&col.0);
-            let original = norm(&v);
-            if original == 0.0 {
-                continue;
-            }
-            let mut coef = Vec::with_capacity(q.len() + 1);
-            for qi in &q {
-                let c = dot(qi, &v);
-                for (vi, qv) in v.iter_mut().zip(qi) {
-                    *vi -= c * qv;
-                }
-                coef.push(c);
-            }
-            let rest = norm(&v);
-            if rest < self.filter * original {
-                continue;
-            }
-            v.iter_mut().for_each(|vi| *vi /= rest);
-            coef.push(rest);
-            q.push(v);
-            rmat.push(coef);
-            kept.push(col);
-        }
-        if kept.is_empty() {
-            return None;
-        }
-        // R α = −Qᵀ r (back substitution).
-        let rs = s(r);
-        let b: Vec<f64> = q.iter().map(|qi| -dot(qi, &rs)).collect();
-        let n = kept.len();
-        let mut alpha = vec![0.0; n];
-        for i in (0..n).rev() {
-            let mut acc = b[i];
-            for (j, a) in alpha.iter().enumerate().skip(i + 1) {
-                acc -= rmat[j][i] * a;
-            }
-            alpha[i] = acc / rmat[i][i];
-        }
-        Some(alpha.into_iter().zip(kept).collect())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::coupling::vector::norm;
 
     /// H(x) = A x + b with a contraction-free A (spectral radius > 1, so the
     /// plain iteration diverges). Reference: IQN-ILS is a secant method; on a
@@ -270,17 +253,16 @@ mod tests {
     }
 
     /// Reference: a column parallel to a newer one carries no information; the
-    /// filter drops it instead of dividing by a vanishing pivot.
+    /// filter drops it instead of dividing by a vanishing pivot, and the
+    /// weight of the kept one is the least-squares solution.
     #[test]
     fn the_filter_drops_dependent_columns() {
-        let mut iqn = IqnIls::new(0.5, 0, 1e-2);
-        iqn.start_step(&[1.0; 2]);
-        let c1: Column = (vec![1.0, 1.0], vec![0.5, 0.0]);
-        let c2: Column = (vec![2.0, 2.0 + 1e-9], vec![1.0, 0.0]);
-        let sol = iqn
-            .solve(&[&c2, &c1], &[1.0, 1.0])
-            .expect("one column kept");
-        assert_eq!(sol.len(), 1);
-        assert!((sol[0].0 + 0.5).abs() < 1e-6, "α = {}", sol[0].0);
+        let mut gram = GramCache::default();
+        gram.push(vec![1.0, 1.0]);
+        gram.push(vec![2.0, 2.0 + 1e-9]);
+        let f = gram.factor(&[1, 0], 1e-2);
+        assert_eq!(f.kept(), &[1]);
+        let z = gram.solve_scaled(&f, &[1.0, 1.0]);
+        assert!((z[0] - 0.5).abs() < 1e-6, "z = {}", z[0]);
     }
 }

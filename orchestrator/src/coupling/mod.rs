@@ -42,9 +42,11 @@
 pub mod accelerator;
 pub mod aitken;
 pub mod iqn_ils;
+pub mod iqn_imvj;
 pub mod layout;
 pub mod measures;
 pub mod predictor;
+pub mod qr;
 pub mod relaxation;
 pub mod settings;
 pub mod vector;

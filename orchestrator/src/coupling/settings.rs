@@ -131,6 +131,15 @@ pub enum Acceleration {
         #[serde(default = "default_iqn_filter")]
         filter: f64,
     },
+    /// Interface quasi-Newton with a multi-vector inverse Jacobian kept from
+    /// step to step (IQN-IMVJ, see [`super::iqn_imvj`]).
+    IqnImvj {
+        /// ω of the first iterations, before any Jacobian exists.
+        initial_relaxation: f64,
+        /// QR filter, as for IQN-ILS (default 1e-2).
+        #[serde(default = "default_iqn_filter")]
+        filter: f64,
+    },
 }
 
 /// [`Acceleration`] tagged by its table's key instead of `kind`: serde reads
@@ -154,13 +163,18 @@ enum ByKey {
         #[serde(default = "default_iqn_filter")]
         filter: f64,
     },
+    IqnImvj {
+        initial_relaxation: f64,
+        #[serde(default = "default_iqn_filter")]
+        filter: f64,
+    },
 }
 
 impl TryFrom<toml::Table> for Acceleration {
     type Error = ParamError;
 
     fn try_from(mut table: toml::Table) -> Result<Self, ParamError> {
-        const KINDS: &str = "\"none\", \"constant\", \"aitken\" or \"iqn-ils\"";
+        const KINDS: &str = "\"none\", \"constant\", \"aitken\", \"iqn-ils\" or \"iqn-imvj\"";
         let kind = match table.remove("kind") {
             Some(toml::Value::String(kind)) => kind,
             Some(other) => {
@@ -200,6 +214,13 @@ impl TryFrom<toml::Table> for Acceleration {
                 reuse_steps,
                 filter,
             },
+            ByKey::IqnImvj {
+                initial_relaxation,
+                filter,
+            } => Self::IqnImvj {
+                initial_relaxation,
+                filter,
+            },
         })
     }
 }
@@ -233,6 +254,17 @@ fn relaxation_in_unit_interval(key: &str, w: f64) -> Result<(), ParamError> {
     }
 }
 
+fn qr_filter_in_unit_interval(filter: f64) -> Result<(), ParamError> {
+    if filter > 0.0 && filter < 1.0 {
+        Ok(())
+    } else {
+        Err(ParamError::key(
+            "filter",
+            format!("expected a QR filter threshold in (0, 1), got {filter}"),
+        ))
+    }
+}
+
 impl Acceleration {
     /// The accelerator this arm names.
     pub fn build(&self) -> Box<dyn Accelerator> {
@@ -253,6 +285,10 @@ impl Acceleration {
                 reuse_steps,
                 filter,
             )),
+            Self::IqnImvj {
+                initial_relaxation,
+                filter,
+            } => Box::new(super::iqn_imvj::IqnImvj::new(initial_relaxation, filter)),
         }
     }
 
@@ -264,18 +300,20 @@ impl Acceleration {
             Self::Aitken { initial_relaxation } => {
                 relaxation_in_unit_interval("initial_relaxation", initial_relaxation)
             }
+            Self::IqnImvj {
+                initial_relaxation,
+                filter,
+            } => {
+                relaxation_in_unit_interval("initial_relaxation", initial_relaxation)?;
+                qr_filter_in_unit_interval(filter)
+            }
             Self::IqnIls {
                 initial_relaxation,
                 reuse_steps,
                 filter,
             } => {
                 relaxation_in_unit_interval("initial_relaxation", initial_relaxation)?;
-                if !(filter > 0.0 && filter < 1.0) {
-                    return Err(ParamError::key(
-                        "filter",
-                        format!("expected a QR filter threshold in (0, 1), got {filter}"),
-                    ));
-                }
+                qr_filter_in_unit_interval(filter)?;
                 if reuse_steps > MAX_REUSE_STEPS {
                     return Err(ParamError::key(
                         "reuse_steps",

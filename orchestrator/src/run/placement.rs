@@ -2,8 +2,9 @@
 //!
 //! Whatever the placement, nodes speak the same protocol over zenoh: spawned
 //! nodes are `railbridge node KIND …` child processes connected over loopback;
-//! in-process nodes are threads, each with its own zenoh session connected to
-//! the orchestrator's; external nodes are started by someone else with the
+//! in-process nodes are threads serving on the orchestrator's own session (or,
+//! with `in_process_session = "own"`, each on its own session connected to
+//! the orchestrator's); external nodes are started by someone else with the
 //! command the orchestrator prints.
 
 use crate::coupling::Bus;
@@ -53,9 +54,10 @@ pub struct PlacementSection {
     /// answer, seconds (default 30).
     #[serde(default = "default_node_timeout")]
     pub node_timeout_s: f64,
-    /// In-process placement: each node opens its own zenoh session over
-    /// loopback TCP (`own`, the default), or serves on the orchestrator's
-    /// session (`shared`: zenoh delivers locally, no TCP hop — the fast path).
+    /// In-process placement: the nodes serve on the orchestrator's session
+    /// (`shared`, the default: zenoh delivers locally, no TCP hop — the fast
+    /// path), or each opens its own zenoh session over loopback TCP (`own`:
+    /// the wire path of a spawned run, in one process).
     #[serde(default)]
     pub in_process_session: InProcessSession,
     /// How long a waiting thread (the orchestrator for a reply, a node for its
@@ -71,9 +73,9 @@ pub struct PlacementSection {
 #[serde(rename_all = "kebab-case")]
 pub enum InProcessSession {
     /// Each node has its own session connected over loopback.
-    #[default]
     Own,
-    /// Nodes serve on the orchestrator's session.
+    /// Nodes serve on the orchestrator's session (the default).
+    #[default]
     Shared,
 }
 
@@ -112,7 +114,8 @@ pub enum PlacementMode {
     /// Child processes on this machine, over loopback.
     #[default]
     Spawned,
-    /// Each node on its own thread with its own zenoh session.
+    /// Each node on its own thread, serving on the orchestrator's zenoh
+    /// session (or its own: [`InProcessSession`]).
     InProcess,
     /// Wait for nodes started by someone else (`railbridge node …`).
     External,

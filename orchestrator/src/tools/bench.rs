@@ -10,7 +10,14 @@
 //!   spawned and in-process placements, for both coupling schemes;
 //! - the cost of TLS with mutual authentication per coupling iteration: the
 //!   spawned oscillator over plain TCP and over TLS, runs interleaved, as a
-//!   ratio (certificates made for the occasion).
+//!   ratio (certificates made for the occasion);
+//! - a coupled case (`--case`, by default the paper's `cases/viaduct-gust.toml`
+//!   for `--case-seconds` simulated seconds) in the spawned and both
+//!   in-process placements: its real-time factor (simulated time / wall time
+//!   of the loop), coupling iterations and round trips per step, and the wall
+//!   time per iteration and per round trip against the plain round trip.
+//!   The oscillator's lines give the real-time factor and round trips per step
+//!   as well (all read from each run's `summary.json`).
 //!
 //! Round-trip latency on a virtual machine moves by a factor of 3 with the
 //! machine's load (CPU idle states), so every coupled run is bracketed by a
@@ -56,6 +63,14 @@ enum What {
         /// (round trips on a virtual machine move by a factor of 2 from minute to minute).
         #[arg(long, default_value_t = 1)]
         repeat: usize,
+        /// The coupled case run in every placement after the oscillator (default: the
+        /// paper's case, `cases/viaduct-gust.toml` under the current directory; the
+        /// section is skipped, saying so, when the default is not there).
+        #[arg(long)]
+        case: Option<std::path::PathBuf>,
+        /// Simulated seconds of that case (`run.end_time_s`).
+        #[arg(long, default_value_t = 3.0)]
+        case_seconds: f64,
     },
     /// (internal) the echo server of `bench link`.
     #[command(hide = true)]
@@ -77,11 +92,14 @@ pub fn run_bench(args: Args) -> anyhow::Result<()> {
             steps,
             spin_wait_us,
             repeat,
+            case,
+            case_seconds,
         } => link_bench(
             round_trips,
             steps,
             Duration::from_micros(spin_wait_us),
             repeat,
+            CoupledCase::from_args(case, case_seconds)?,
         ),
         What::EchoServer {
             run_id,
@@ -285,11 +303,74 @@ initial = {{ x1_m = 0.01, v1_m_s = 0.0, x2_m = 0.0, v2_m_s = 0.0 }}
     )
 }
 
+/// The coupled case of `bench link` (`--case`, `--case-seconds`).
+struct CoupledCase {
+    /// The case file, or why there is none.
+    path: Result<std::path::PathBuf, String>,
+    /// Simulated seconds.
+    seconds: f64,
+}
+
+/// Where `bench link` looks for the paper's case when `--case` is not given.
+const DEFAULT_BENCH_CASE: &str = "cases/viaduct-gust.toml";
+
+impl CoupledCase {
+    fn from_args(case: Option<std::path::PathBuf>, seconds: f64) -> anyhow::Result<Self> {
+        anyhow::ensure!(
+            seconds.is_finite() && seconds > 0.0,
+            "--case-seconds: expected a positive number of seconds, got {seconds}"
+        );
+        let path = match case {
+            Some(p) if p.is_file() => Ok(p),
+            Some(p) => anyhow::bail!("--case {}: no such file", p.display()),
+            None if std::path::Path::new(DEFAULT_BENCH_CASE).is_file() => {
+                Ok(DEFAULT_BENCH_CASE.into())
+            }
+            None => Err(format!(
+                "{DEFAULT_BENCH_CASE} is not under the current directory (name a case with --case)"
+            )),
+        };
+        Ok(Self { path, seconds })
+    }
+}
+
+/// The figures of a finished run that its `summary.json` holds.
+struct SummaryFigures {
+    /// Simulated time / wall time of the loop.
+    real_time_factor: f64,
+    /// Exchanges with the nodes (each a set of requests in flight together).
+    round_trips: f64,
+    /// Steps done.
+    steps: f64,
+    /// Mean coupling iterations per step.
+    iterations_mean: f64,
+}
+
+impl SummaryFigures {
+    fn read(out_dir: &std::path::Path) -> anyhow::Result<Self> {
+        let path = out_dir.join("summary.json");
+        let text = std::fs::read_to_string(&path)?;
+        let v: serde_json::Value = serde_json::from_str(&text)?;
+        let number = |key: &str| {
+            v[key]
+                .as_f64()
+                .ok_or_else(|| anyhow::anyhow!("{}: no number `{key}`", path.display()))
+        };
+        Ok(Self {
+            real_time_factor: number("real_time_factor")?,
+            round_trips: number("round_trips")?,
+            steps: number("steps_completed")?,
+            iterations_mean: number("iterations_mean")?,
+        })
+    }
+}
+
 fn link_bench(
     round_trips: usize,
     steps: u64,
     spin_wait: Duration,
     repeat: usize,
+    coupled: CoupledCase,
 ) -> anyhow::Result<()> {
     anyhow::ensure!(round_trips >= 10, "--round-trips must be at least 10");
     anyhow::ensure!(repeat >= 1, "--repeat must be at least 1");
@@ -397,16 +478,20 @@ fn link_bench(
                     let before = rtt(reference_run)?;
                     let stats = run(&RunOptions {
                         placement: Some(mode),
-                        ..RunOptions::new(case_path, out_dir)
+                        ..RunOptions::new(case_path, out_dir.clone())
                     })?;
                     let after = rtt(reference_run)?;
                     let fan_after = if fan_out { Some(fan()?) } else { None };
                     let reference = 0.5 * (before.p50_us + after.p50_us);
                     let per_iter = stats.loop_wall_s * 1e6 / stats.iterations as f64;
+                    let figures = SummaryFigures::read(&out_dir)?;
                     let mut line = format!(
-                        "  {scheme:<18} {label:<28} {per_iter:>8.1} µs/iteration  ({:.2} iterations/step; \
+                        "  {scheme:<18} {label:<28} {per_iter:>8.1} µs/iteration  ({:.2} iterations/step, \
+                         {:.2} round trips/step, {:.2} × real time; \
                          reference {:.1} → {:.1} µs; {:.2} × per iteration, {:.2} × per round trip",
                         stats.iterations as f64 / (stats.steps + 1) as f64,
+                        figures.round_trips / figures.steps.max(1.0),
+                        figures.real_time_factor,
                         before.p50_us,
                         after.p50_us,
                         per_iter / reference,
@@ -466,11 +551,19 @@ fn link_bench(
             }
         }
         tls_cost(&dir, steps, spin_wait, repeat)?;
-        let _ = std::fs::remove_dir_all(&dir);
         println!();
         println!(
             "targets: spawned ≤ 1.5 × one plain round trip per iteration; in-process ≤ 30 µs per iteration"
         );
+        coupled_case(
+            &dir,
+            &coupled,
+            spin_wait,
+            &mut |run| rtt(run),
+            &echo_process,
+            &echo_thread,
+        )?;
+        let _ = std::fs::remove_dir_all(&dir);
         Ok(())
     })();
     for run in [&echo_process, &echo_process2, &echo_thread] {
@@ -481,6 +574,80 @@ fn link_bench(
     }
     let _ = server.join();
     result
+}
+
+/// `bench link`'s last section: the coupled case (the paper's, by default)
+/// in every placement, with its real-time factor and round trips, each run
+/// bracketed by the round trip of its placement.
+fn coupled_case(
+    dir: &std::path::Path,
+    coupled: &CoupledCase,
+    spin_wait: Duration,
+    rtt: &mut dyn FnMut(&RunId) -> anyhow::Result<RoundTrip>,
+    echo_process: &RunId,
+    echo_thread: &RunId,
+) -> anyhow::Result<()> {
+    use crate::run::placement::PlacementMode::{InProcess, Spawned};
+    println!();
+    let path = match &coupled.path {
+        Ok(p) => p,
+        Err(why) => {
+            println!("coupled case: skipped, {why}");
+            return Ok(());
+        }
+    };
+    println!(
+        "{}, {} s simulated: real-time factor (simulated time / wall time of the loop; > 1 is \
+         faster than real time), coupling iterations and round trips per step:",
+        path.display(),
+        coupled.seconds
+    );
+    for (mode, session, label) in [
+        (Spawned, "own", "spawned"),
+        (InProcess, "own", "in-process (own sessions)"),
+        (InProcess, "shared", "in-process (shared session)"),
+    ] {
+        let set = [
+            format!("run.end_time_s={}", coupled.seconds),
+            format!("placement.in_process_session=\"{session}\""),
+            format!("placement.spin_wait_us={}", spin_wait.as_micros()),
+        ]
+        .iter()
+        .map(|s| s.parse())
+        .collect::<Result<Vec<crate::run::case::Override>, String>>()
+        .map_err(|e| anyhow::anyhow!(e))?;
+        let out_dir = dir.join(format!("case-{}-{session}", mode.name()));
+        let reference_run = if mode == Spawned {
+            echo_process
+        } else {
+            echo_thread
+        };
+        let before = rtt(reference_run)?;
+        let stats = run(&RunOptions {
+            placement: Some(mode),
+            set,
+            ..RunOptions::new(path.clone(), out_dir.clone())
+        })?;
+        let after = rtt(reference_run)?;
+        let f = SummaryFigures::read(&out_dir)?;
+        let per_iter = stats.loop_wall_s * 1e6 / stats.iterations as f64;
+        let per_trip = stats.loop_wall_s * 1e6 / f.round_trips.max(1.0);
+        println!(
+            "  {label:<28} {:>6.2} × real time  {:.2} iterations/step  {:.2} round trips/step  \
+             {:>7.1} µs/iteration  {:>7.1} µs/round trip (reference {:.1} → {:.1} µs)",
+            f.real_time_factor,
+            f.iterations_mean,
+            f.round_trips / f.steps.max(1.0),
+            per_iter,
+            per_trip,
+            before.p50_us,
+            after.p50_us
+        );
+    }
+    println!(
+        "  targets: in-process ≥ 10 × real time, spawned ≥ 2 × real time, ≤ 1.5 iterations/step"
+    );
+    Ok(())
 }
 
 /// The cost of TLS per coupling iteration: the spawned serial-implicit
