@@ -375,6 +375,7 @@ fn a_new_accelerator_is_one_type() {
             initial_relaxation: 0.5,
         },
         predictor: Predictor::Constant,
+        window_steps: 1,
     };
     let p = mass1_parameters();
     let mut two = p;

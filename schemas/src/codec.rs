@@ -234,5 +234,53 @@ mod tests {
             &[7, 6, b'b', b'r', b'i', b'd', b'g', b'e', 3, 1, 2, 3]
         );
         assert_eq!(encode(&Reply::Restored), vec![4, 7]);
+        // A window of steps 11 and 12 from t_n = 1.0 s, iteration 1:
+        // Command::AdvanceWindow = 8, 2 steps, each one port "u" of one value;
+        // its reply Reply::WindowOutputs = 8, the outputs of both steps.
+        let f = |v: f64| v.to_le_bytes().to_vec();
+        let req = Request {
+            step: 11,
+            iteration: 1,
+            time_s: 1.0,
+            command: Command::AdvanceWindow(crate::orchestrator_to_node::Window {
+                steps: vec![
+                    crate::orchestrator_to_node::Exchange {
+                        inputs: vec![Port::new("u", vec![1.0])],
+                    },
+                    crate::orchestrator_to_node::Exchange {
+                        inputs: vec![Port::new("u", vec![2.0])],
+                    },
+                ],
+            }),
+        };
+        let want = [
+            vec![4, 11, 1],
+            f(1.0),
+            vec![8, 2, 1, 1, b'u', 1],
+            f(1.0),
+            vec![1, 1, b'u', 1],
+            f(2.0),
+        ]
+        .concat();
+        assert_eq!(encode(&req), want);
+        let rep = Reply::WindowOutputs(vec![
+            Outputs {
+                outputs: vec![Port::new("x", vec![1.0])],
+                monitors: vec![],
+            },
+            Outputs {
+                outputs: vec![Port::new("x", vec![3.0])],
+                monitors: vec![],
+            },
+        ]);
+        let want = [
+            vec![4, 8, 2, 1, 1, b'x', 1],
+            f(1.0),
+            vec![0, 1, 1, b'x', 1],
+            f(3.0),
+            vec![0],
+        ]
+        .concat();
+        assert_eq!(encode(&rep), want);
     }
 }

@@ -16,7 +16,7 @@ use crate::checkpoint::Snapshot;
 use crate::host::{Endpoint, Host};
 use crate::ids::{NodeId, RunId};
 use crate::node_to_orchestrator::{Failure, Interface, Outputs, Reply};
-use crate::orchestrator_to_node::{Command, Configure, Exchange, Handshake, Request};
+use crate::orchestrator_to_node::{Command, Configure, Exchange, Handshake, Request, Window};
 use crate::participant::Participant;
 use crate::ports::Port;
 use serde::{Deserialize, Serialize};
@@ -88,6 +88,7 @@ pub fn command_name(command: &Command) -> &'static str {
         Command::Shutdown => "shutdown",
         Command::Checkpoint => "checkpoint",
         Command::Restore(_) => "restore",
+        Command::AdvanceWindow(_) => "window",
     }
 }
 
@@ -167,7 +168,10 @@ impl<E: Endpoint> NodeHarness<E> {
     /// Sends `command` as the orchestrator would at step `step` (t_n from
     /// the configured Δt) and returns the raw reply.
     pub fn request(&mut self, step: u64, command: Command) -> Reply {
-        let iterative = matches!(command, Command::Initialize(_) | Command::Advance(_));
+        let iterative = matches!(
+            command,
+            Command::Initialize(_) | Command::Advance(_) | Command::AdvanceWindow(_)
+        );
         if iterative {
             self.iteration = if step == self.last_step {
                 self.iteration + 1
@@ -282,6 +286,25 @@ impl<E: Endpoint> NodeHarness<E> {
             inputs: inputs.to_vec(),
         };
         self.outputs(step, Command::Advance(ex))
+    }
+
+    /// `AdvanceWindow` of the steps `first` … `first` + k − 1 with the
+    /// inputs of each (k = `inputs.len()`): the outputs of every step.
+    pub fn advance_window(
+        &mut self,
+        first: u64,
+        inputs: &[Vec<Port>],
+    ) -> Result<Vec<Outputs>, Failure> {
+        let window = Window {
+            steps: inputs
+                .iter()
+                .map(|i| Exchange { inputs: i.clone() })
+                .collect(),
+        };
+        match self.request(first, Command::AdvanceWindow(window)) {
+            Reply::WindowOutputs(o) if o.len() == inputs.len() => Ok(o),
+            other => Err(self.unexpected(first, "the outputs of a window", other)),
+        }
     }
 
     /// `Commit` of step `step`.

@@ -12,8 +12,8 @@
 use crate::checkpoint::Snapshot;
 use crate::hht::Hht;
 use crate::ids::{NodeId, RunId};
-use crate::node_to_orchestrator::{self as n2o, Failure, Reply};
-use crate::orchestrator_to_node::{Command, Request};
+use crate::node_to_orchestrator::{self as n2o, Failure, Outputs, Reply};
+use crate::orchestrator_to_node::{Command, Exchange, Request};
 use crate::participant::{Participant, Setup};
 
 /// Anything that answers protocol requests: a [`Host`], or a remote node
@@ -58,6 +58,12 @@ pub struct Host<P: Participant> {
     committed: Option<P::State>,
     trial: Option<P::State>,
     spare: Option<P::State>,
+    /// The first step of the trial's window (its step for a single step).
+    trial_first: u64,
+    /// The states inside a window, kept as buffers from request to request.
+    window: Vec<P::State>,
+    /// Δt, from `Configure`.
+    time_step_s: f64,
     software: String,
 }
 
@@ -72,6 +78,9 @@ impl<P: Participant> Host<P> {
             committed: None,
             trial: None,
             spare: None,
+            trial_first: 0,
+            window: Vec::new(),
+            time_step_s: 0.0,
             software: format!("railbridge {}", env!("CARGO_PKG_VERSION")),
         }
     }
@@ -123,6 +132,117 @@ impl<P: Participant> Host<P> {
         Ok(())
     }
 
+    /// `Advance` (one step) or `AdvanceWindow` (`steps.len()` steps) from the
+    /// committed state: the outputs of every step; the state at the last
+    /// step becomes the trial. The states inside a window are finished as
+    /// converged steps are (`Participant::commit`), in buffers kept from
+    /// request to request.
+    fn advance(
+        &mut self,
+        request: &Request,
+        steps: &[Exchange],
+        phase: Phase,
+    ) -> Result<Vec<Outputs>, String> {
+        let step = request.step;
+        let k = steps.len() as u64;
+        let (in_sequence, commit_first) = match phase {
+            // The first iteration of the next step (window).
+            Phase::Committed { step: done } => (step == done + 1, false),
+            // Another iteration of the same step (window): roll back and redo.
+            Phase::Trial { .. } if step == self.trial_first => (self.trial_first > 0, false),
+            // The first iteration of the next step commits the trial of
+            // this one (saves a round trip per step).
+            Phase::Trial { step: trial } => (step == trial + 1, true),
+            _ => (false, false),
+        };
+        if !in_sequence {
+            let what = if k == 1 { "advance" } else { "window" };
+            return Err(format!(
+                "{what} of step {step} out of sequence (node state: {phase:?})"
+            ));
+        }
+        if commit_first {
+            self.commit_trial()?;
+            self.phase = Phase::Committed { step: step - 1 };
+        }
+        let Self {
+            participant,
+            committed,
+            trial,
+            spare,
+            window,
+            time_step_s,
+            ..
+        } = self;
+        let participant = participant.as_ref().expect("configured");
+        let committed = committed
+            .as_ref()
+            .expect("a committed state exists once a step is committed");
+        // The trial is written into a buffer (the last trial, a spare, or a
+        // copy of the committed state): no allocation per coupling iteration
+        // once the run is going.
+        let mut buffer = trial
+            .take()
+            .or_else(|| spare.take())
+            .unwrap_or_else(|| committed.clone());
+        while window.len() + 1 < steps.len() {
+            window.push(committed.clone());
+        }
+        let mut outputs = Vec::with_capacity(steps.len());
+        let mut failed = None;
+        for (j, ex) in steps.iter().enumerate() {
+            let t = if j == 0 {
+                request.time_s
+            } else {
+                (step - 1 + j as u64) as f64 * *time_step_s
+            };
+            let split = j.min(window.len());
+            let (before, after) = window.split_at_mut(split);
+            let from = if j == 0 { committed } else { &before[j - 1] };
+            let last = j + 1 == steps.len();
+            let to = if last { &mut buffer } else { &mut after[0] };
+            let result = participant
+                .advance(from, t, &ex.inputs, to)
+                .and_then(|out| {
+                    if !last {
+                        participant.commit(to)?;
+                    }
+                    Ok(out)
+                });
+            match result {
+                Ok(out) => outputs.push(out),
+                Err(e) => {
+                    failed = Some(if k == 1 {
+                        e.0
+                    } else {
+                        format!(
+                            "at step {} of the window of steps {step}–{}: {}",
+                            step + j as u64,
+                            step + k - 1,
+                            e.0
+                        )
+                    });
+                    break;
+                }
+            }
+        }
+        match failed {
+            None => {
+                self.trial = Some(buffer);
+                self.trial_first = step;
+                self.phase = Phase::Trial { step: step + k - 1 };
+                Ok(outputs)
+            }
+            Some(message) => {
+                // The buffer holds nothing valid: keep it as the spare, and
+                // the step has no trial.
+                self.spare = Some(buffer);
+                self.phase = Phase::Committed { step: step - 1 };
+                Err(message)
+            }
+        }
+    }
+
     fn try_handle(&mut self, request: &Request) -> Result<Reply, String> {
         let step = request.step;
         match (&request.command, self.phase) {
@@ -157,6 +277,7 @@ impl<P: Participant> Host<P> {
                         c.time_step_s
                     ));
                 }
+                self.time_step_s = c.time_step_s;
                 let setup = Setup {
                     run_id: self.run_id.clone().expect("the handshake sets the run id"),
                     node_id: self.node_id.clone(),
@@ -185,57 +306,22 @@ impl<P: Participant> Host<P> {
                     .initialize(&ex.inputs)
                     .map_err(|e| e.0)?;
                 self.trial = Some(state);
+                self.trial_first = 0;
                 self.phase = Phase::Trial { step: 0 };
                 Ok(Reply::Outputs(out))
             }
             (Command::Initialize(_), _) => Err("initialize after the run started".into()),
             (Command::Advance(ex), phase) => {
-                let (in_sequence, commit_first) = match phase {
-                    // The first iteration of the next step.
-                    Phase::Committed { step: done } => (step == done + 1, false),
-                    // Another iteration of the same step: roll back and redo.
-                    Phase::Trial { step: trial } if step == trial => (trial > 0, false),
-                    // The first iteration of the next step commits the trial of
-                    // this one (saves a round trip per step).
-                    Phase::Trial { step: trial } => (step == trial + 1, true),
-                    _ => (false, false),
-                };
-                if !in_sequence {
-                    return Err(format!(
-                        "advance of step {step} out of sequence (node state: {phase:?})"
-                    ));
+                let mut out = self.advance(request, std::slice::from_ref(ex), phase)?;
+                Ok(Reply::Outputs(out.pop().expect("one output per step")))
+            }
+            (Command::AdvanceWindow(w), phase) => {
+                if w.steps.is_empty() {
+                    return Err("a window of no steps".into());
                 }
-                if commit_first {
-                    self.commit_trial()?;
-                    self.phase = Phase::Committed { step: step - 1 };
-                }
-                let participant = self.participant.as_ref().expect("configured");
-                let committed = self
-                    .committed
-                    .as_ref()
-                    .expect("a committed state exists once a step is committed");
-                // The trial is written into a buffer (the last trial, a spare,
-                // or a copy of the committed state): no allocation per coupling
-                // iteration once the run is going.
-                let mut buffer = self
-                    .trial
-                    .take()
-                    .or_else(|| self.spare.take())
-                    .unwrap_or_else(|| committed.clone());
-                match participant.advance(committed, request.time_s, &ex.inputs, &mut buffer) {
-                    Ok(out) => {
-                        self.trial = Some(buffer);
-                        self.phase = Phase::Trial { step };
-                        Ok(Reply::Outputs(out))
-                    }
-                    Err(e) => {
-                        // The buffer holds nothing valid: keep it as the spare,
-                        // and the step has no trial.
-                        self.spare = Some(buffer);
-                        self.phase = Phase::Committed { step: step - 1 };
-                        Err(e.0)
-                    }
-                }
+                Ok(Reply::WindowOutputs(
+                    self.advance(request, &w.steps, phase)?,
+                ))
             }
             (Command::Commit, Phase::Trial { step: trial }) if trial == step => {
                 self.commit_trial()?;
@@ -444,6 +530,67 @@ mod tests {
         assert_eq!(x(h.advance(1, &u(5.0))), 5.0, "iteration 2 rolls back");
         h.commit(1).unwrap();
         assert_eq!(x(h.advance(2, &u(1.0))), 6.0);
+    }
+
+    fn xs(reply: Result<Vec<Outputs>, Failure>) -> Vec<f64> {
+        reply
+            .expect("outputs")
+            .iter()
+            .map(|o| o.outputs[0].values[0])
+            .collect()
+    }
+
+    /// A window of k steps is k advances chained, each from the state the
+    /// one before reached: the same outputs as step by step; a window
+    /// repeated rolls back to its start; the next window (or a `Commit` of
+    /// its last step) commits it.
+    #[test]
+    fn a_window_is_its_steps_chained_and_rolls_back_as_a_whole() {
+        let mut h = ready();
+        let w = |a: f64, b: f64, c: f64| vec![u(a), u(b), u(c)];
+        assert_eq!(xs(h.advance_window(1, &w(1.0, 2.0, 3.0))), [1.0, 3.0, 6.0]);
+        assert_eq!(
+            xs(h.advance_window(1, &w(1.0, 1.0, 1.0))),
+            [1.0, 2.0, 3.0],
+            "iteration 2 of the window rolls back to step 0"
+        );
+        assert!(
+            h.advance_window(2, &w(1.0, 1.0, 1.0)).is_err(),
+            "inside the window"
+        );
+        assert_eq!(
+            xs(h.advance_window(4, &w(1.0, 0.0, 0.0))),
+            [4.0, 4.0, 4.0],
+            "the next window commits steps 1–3"
+        );
+        h.commit(6).expect("the window's last step");
+        assert_eq!(x(h.advance(7, &u(1.0))), 5.0);
+        // Step by step, the same numbers.
+        let mut s = ready();
+        let steps: Vec<f64> = [1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0]
+            .iter()
+            .enumerate()
+            .map(|(i, v)| x(s.advance(i as u64 + 1, &u(*v))))
+            .collect();
+        assert_eq!(steps, [1.0, 2.0, 3.0, 4.0, 4.0, 4.0, 5.0]);
+    }
+
+    /// A step of a window that fails names its step, and leaves the
+    /// committed state: the window can be redone.
+    #[test]
+    fn a_failed_window_names_its_step_and_keeps_the_committed_state() {
+        let mut h = ready();
+        let e = h
+            .advance_window(1, &[u(1.0), u(f64::NAN), u(1.0)])
+            .expect_err("a NaN input");
+        assert!(
+            e.message.contains("at step 2 of the window of steps 1–3") && e.message.contains("NaN"),
+            "{}",
+            e.message
+        );
+        assert!(h.commit(3).is_err(), "no trial");
+        assert_eq!(xs(h.advance_window(1, &[u(2.0), u(2.0)])), [2.0, 4.0]);
+        assert!(h.advance_window(3, &[]).is_err(), "a window of no steps");
     }
 
     #[test]

@@ -24,6 +24,8 @@ pub enum Reply {
     Checkpoint(Snapshot),
     /// The snapshot of a `Restore` is now the committed state.
     Restored,
+    /// Outputs at every step of an `AdvanceWindow`, in time order.
+    WindowOutputs(Vec<Outputs>),
 }
 
 /// The node's identity.

@@ -46,6 +46,24 @@ pub enum Command {
     /// committed state, as if the node had run up to it. The next request is
     /// the `Advance` of step `step` + 1.
     Restore(Snapshot),
+    /// Waveform iteration over a time window of k = `steps.len()` steps
+    /// (`[coupling] window_steps`): advance from the committed state at t_n
+    /// (`Request::time_s`) through steps n+1 … n+k (`Request::step` is n+1),
+    /// step n+j under the inputs `steps[j−1]` (at t_{n+j}), and return the
+    /// outputs at every t_{n+j}. Each step of the window is an ordinary
+    /// HHT-α step from the state the previous one reached (and finished as a
+    /// converged step is); the state at t_{n+k} is the window's trial. A pure
+    /// function of the committed state and the inputs, like `Advance`; the
+    /// first request of the next window (or step) commits the trial, and a
+    /// `Commit` names the window's last step.
+    AdvanceWindow(Window),
+}
+
+/// The inputs of a time window ([`Command::AdvanceWindow`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Window {
+    /// The inputs of each step of the window, in time order.
+    pub steps: Vec<Exchange>,
 }
 
 /// The orchestrator's identity.

@@ -121,6 +121,73 @@ fn resume_after_sigkill_at_three_steps_of_the_viaduct_case_is_byte_identical() {
     );
 }
 
+/// Waveform iteration with checkpoints: windows of three steps, a
+/// checkpoint every 20 steps — taken at the end of the window that reaches
+/// a multiple of 20 (step 21, 42, 60, …). Killed once and resumed, the run is
+/// byte-identical to the uninterrupted one (with the same windows), and its
+/// counters count each window's iterations once.
+#[test]
+fn a_run_in_windows_resumes_byte_identical_from_a_window_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = viaduct_case(dir.path(), 0.15);
+    let window = ["--set", "coupling.window_steps=3"];
+    let full = dir.path().join("full");
+    run_case_ok(
+        &case,
+        &full,
+        &[&["--placement", "in-process"][..], &window[..]].concat(),
+    );
+    let reference = std::fs::read(full.join("timeseries.csv")).unwrap();
+    let out = dir.path().join("out");
+    let (case_s, out_s) = (case.to_str().unwrap(), out.to_str().unwrap());
+    let first = [
+        "run",
+        case_s,
+        "--out",
+        out_s,
+        "--placement",
+        "in-process",
+        "--checkpoint-every-s",
+        "0.02",
+        window[0],
+        window[1],
+    ];
+    kill_after_rows(&first, &out, 70);
+    let o = Command::new(railbridge_bin())
+        .args(["run", "--resume", out_s, "--placement", "in-process"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = std::fs::read(out.join("timeseries.csv")).unwrap();
+    assert!(
+        got == reference,
+        "timeseries.csv differs from the uninterrupted run"
+    );
+    let s = summary(&out);
+    let at = s["resumed_at_steps"][0].as_u64().unwrap();
+    assert!(
+        at.is_multiple_of(3) && at >= 60,
+        "resumed at a window's end: step {at}"
+    );
+    let f = summary(&full);
+    assert_eq!(s["iterations_total"], f["iterations_total"]);
+    assert_eq!(s["round_trips"], f["round_trips"]);
+    let (mean, total) = (
+        f["iterations_mean"].as_f64().unwrap(),
+        f["iterations_total"].as_f64().unwrap(),
+    );
+    let init = std::fs::read_to_string(full.join("timeseries.csv"))
+        .unwrap()
+        .lines()
+        .nth(1)
+        .and_then(|l| l.split(',').rev().nth(1).map(|v| v.parse::<f64>().unwrap()))
+        .unwrap();
+    assert!(
+        (mean * 150.0 + init - total).abs() < 1e-6 * total,
+        "mean {mean} per step over 150 steps and {init} initial iterations make {total}"
+    );
+}
+
 /// SIGTERM with checkpoints: the run stops after a step, writes a checkpoint
 /// of it and says how to go on. A resume with a changed case is refused
 /// (exit 2, naming the case file); a directory without a checkpoint too. The

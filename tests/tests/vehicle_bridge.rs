@@ -606,3 +606,51 @@ fn bad_vehicle_bridge_cases_name_the_key_and_exit_2() {
         );
     }
 }
+
+/// Waveform iteration (`window_steps` = 3) against step by step. Reference:
+/// both iterate to the same fixed point of every step, so they differ by no
+/// more than the coupling tolerance lets the iterates differ. Measured
+/// (0.3 s, the front wheelset entering the deck): at the shipped tolerance
+/// (1e-5 relative — on the wheel loads' norm of ~230 kN, 2.3 N — or 1 N)
+/// the wheel forces differ by at most 5.1 N (asserted: 10 N); with the
+/// tolerance 100 times tighter, by 0.06 N (asserted: a twentieth of the first).
+#[test]
+fn a_time_window_converges_to_the_step_by_step_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = case(dir.path(), -0.5 - WHEELSET_X_M[0], 0.3, "in-process");
+    let forces = |out: &str, extra: &[&str]| {
+        let (header, rows) = run_case_ok(&c, &dir.path().join(out), extra);
+        let cols: Vec<usize> = (0..header.len())
+            .filter(|&i| header[i].starts_with("ws") && header[i].ends_with("_n"))
+            .collect();
+        assert!(cols.len() >= 16, "{header:?}");
+        (cols, rows)
+    };
+    let max_diff = |a: &(Vec<usize>, Vec<Vec<f64>>), b: &(Vec<usize>, Vec<Vec<f64>>)| {
+        assert_eq!(a.1.len(), b.1.len());
+        a.1.iter()
+            .zip(&b.1)
+            .flat_map(|(x, y)| a.0.iter().map(move |&i| (x[i] - y[i]).abs()))
+            .fold(0.0f64, f64::max)
+    };
+    let window = ["--set", "coupling.window_steps=3"];
+    let shipped = max_diff(&forces("k1", &[]), &forces("k3", &window));
+    let tight = [
+        "--set",
+        "coupling.relative_tolerance=1e-7",
+        "--set",
+        "coupling.absolute_tolerance=0.01",
+    ];
+    let tighter = max_diff(
+        &forces("k1-tight", &tight),
+        &forces("k3-tight", &[&tight[..], &window[..]].concat()),
+    );
+    eprintln!(
+        "wheel forces, window of 3 against step by step: {shipped:.3e} N shipped, {tighter:.3e} N tight"
+    );
+    assert!(shipped < 10.0, "{shipped} N at the shipped tolerance");
+    assert!(
+        tighter < shipped / 20.0,
+        "{tighter} N at the tighter tolerance, {shipped} N at the shipped one"
+    );
+}

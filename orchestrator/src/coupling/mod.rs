@@ -35,6 +35,24 @@
 //!    the nodes roll back by simply advancing again from their committed
 //!    states.
 //!
+//! ## Time windows (waveform iteration)
+//!
+//! With `window_steps = k` > 1 the loop above runs on windows of k steps
+//! (preCICE v3's waveform iteration, with the inputs of every step
+//! exchanged instead of an interpolant): each node gets one
+//! `AdvanceWindow` per iteration with its inputs at t_{n+1} … t_{n+k},
+//! advances through the k HHT-α steps in order (step n+j from the state
+//! step n+j−1 reached, under the inputs at t_{n+j}: the same instants as k
+//! single steps) and returns its outputs at every step. The iterate x is the
+//! coupling data of all k steps one after the other, predicted step by step
+//! (x⁰_{n+j} = x_n + j (x_n − x_{n−1})), accelerated as one vector, and
+//! converged when the measures hold at every step. A window costs one round
+//! trip per stage and iteration instead of k; at the fixed point each step
+//! satisfies the same equations as step by step, so the results agree
+//! within the coupling tolerance (the test
+//! `a_time_window_converges_to_the_step_by_step_results`). The last window
+//! of a run may be shorter; checkpoints are taken at windows' ends.
+//!
 //! Because every node's `Advance` is a pure function of its committed state
 //! and its inputs, the engine gives the same numbers whatever the placement
 //! of the nodes and whatever else runs beside them.
@@ -58,7 +76,7 @@ use predictor::PredictorState;
 use railbridge_schemas::checkpoint::Snapshot;
 use railbridge_schemas::ids::NodeId;
 use railbridge_schemas::node_to_orchestrator::{Interface, Outputs, Reply};
-use railbridge_schemas::orchestrator_to_node::{Command, Exchange, Request};
+use railbridge_schemas::orchestrator_to_node::{Command, Exchange, Request, Window};
 use railbridge_schemas::ports::Port;
 use settings::{Acceleration, CouplingSection, OnMaxIterations, Scheme};
 use std::collections::BTreeMap;
@@ -158,15 +176,27 @@ pub struct Coupler {
     /// Each node's inputs, as slots of the layout.
     inputs: Vec<Vec<InputSlot>>,
     layout: PortLayout,
-    /// The iterate of the coupling data and the last values of the other ports.
+    /// The converged coupling data and the last values of the other ports
+    /// (of the last step of the last window).
     values: Vec<f64>,
-    /// This iteration's outputs (x̃ for the coupling data).
-    fresh: Vec<f64>,
+    /// The window's iterate: the coupling data and the last values of the
+    /// other ports, step after step (`layout.len()` values each).
+    wv: Vec<f64>,
+    /// This iteration's outputs of every step of the window (x̃ for the coupling data).
+    wf: Vec<f64>,
+    /// The window's coupling data, one step after the other: the iterate and
+    /// the outputs, for the accelerator (windows of more than one step).
+    xw: Vec<f64>,
+    xtw: Vec<f64>,
+    /// One step's residual and scale factors.
+    step_residual: Vec<f64>,
+    step_scale: Vec<f64>,
     /// Whether each slot was written in this iteration.
     produced: Vec<bool>,
     residual: Vec<f64>,
     scale: Vec<f64>,
-    monitors: Vec<Vec<f64>>,
+    /// Monitored values of every node at every step of the window.
+    wmonitors: Vec<Vec<Vec<f64>>>,
     max_iterations: u32,
     on_max_iterations: OnMaxIterations,
     measures: Measures,
@@ -180,6 +210,8 @@ pub struct Coupler {
     uncommitted: Option<(u64, f64)>,
     /// Exchanges with the nodes since the last accepted step.
     round_trips: u32,
+    /// Steps of a time window (`window_steps` of the settings).
+    window_steps: usize,
 }
 
 /// Unconverged steps logged one by one with `on_max_iterations = "warn"`;
@@ -284,12 +316,17 @@ impl Coupler {
             .collect();
         let n = layout.len();
         Ok(Self {
-            monitors: vec![Vec::new(); nodes.len()],
+            wmonitors: vec![vec![Vec::new(); nodes.len()]],
             nodes,
             stages,
             inputs,
             values: vec![0.0; n],
-            fresh: vec![0.0; n],
+            wv: vec![0.0; n],
+            wf: vec![0.0; n],
+            xw: Vec::new(),
+            xtw: Vec::new(),
+            step_residual: Vec::with_capacity(layout.coupling_len()),
+            step_scale: Vec::with_capacity(layout.coupling_len()),
             produced: vec![false; layout.slots().len()],
             residual: Vec::with_capacity(layout.coupling_len()),
             scale: Vec::with_capacity(layout.coupling_len()),
@@ -307,6 +344,7 @@ impl Coupler {
             unconverged: 0,
             uncommitted: None,
             round_trips: 0,
+            window_steps: settings.window_steps as usize,
         })
     }
 
@@ -317,6 +355,11 @@ impl Coupler {
             .coupling_slots()
             .map(|s| s.name.as_str())
             .collect()
+    }
+
+    /// Steps of a time window of the waveform iteration (1: step by step).
+    pub fn window_steps(&self) -> usize {
+        self.window_steps
     }
 
     /// The nodes.
@@ -334,7 +377,8 @@ impl Coupler {
 
     /// Initial data at t_0: iterates `Initialize` until the coupling data converge.
     pub fn initialize(&mut self, bus: &mut dyn Bus, t0: f64) -> Result<StepReport, CouplingError> {
-        self.step(bus, 0, t0, true)
+        let mut reports = self.window(bus, 0, &[t0], true)?;
+        Ok(reports.pop().expect("one report per step"))
     }
 
     /// Step `step` (≥ 1) from t_n: iterates `Advance` until convergence.
@@ -344,59 +388,124 @@ impl Coupler {
         step: u64,
         t_n: f64,
     ) -> Result<StepReport, CouplingError> {
-        self.step(bus, step, t_n, false)
+        let mut reports = self.window(bus, step, &[t_n], false)?;
+        Ok(reports.pop().expect("one report per step"))
     }
 
-    /// The four numbered steps of the module docs.
-    fn step(
+    /// Waveform iteration over the time window of steps `first` …
+    /// `first` + k − 1 (≥ 1), k = `starts.len()`, `starts[j]` the time at the
+    /// start of step `first` + j. Every node advances through the whole
+    /// window in one request (`AdvanceWindow`; `Advance` for k = 1) under
+    /// the iterate's inputs at every step of it, and the fixed point (with
+    /// its accelerator and its measures) is sought on the coupling data of
+    /// all k steps at once: the residual of the window is every step's,
+    /// converged when the measures hold at every step. One report per step;
+    /// each carries the window's iterations, the last also its round trips.
+    pub fn advance_window(
         &mut self,
         bus: &mut dyn Bus,
-        step: u64,
-        t_n: f64,
+        first: u64,
+        starts: &[f64],
+    ) -> Result<Vec<StepReport>, CouplingError> {
+        self.window(bus, first, starts, false)
+    }
+
+    /// The four numbered steps of the module docs, on a window of
+    /// `starts.len()` steps (one for the initialization).
+    fn window(
+        &mut self,
+        bus: &mut dyn Bus,
+        first: u64,
+        starts: &[f64],
         init: bool,
-    ) -> Result<StepReport, CouplingError> {
-        // The first request of this step commits the previous one implicitly.
+    ) -> Result<Vec<StepReport>, CouplingError> {
+        let k = starts.len();
+        assert!(k >= 1, "a window has at least one step");
+        let (l, n) = (self.layout.len(), self.layout.coupling_len());
+        // The first request of this window commits the previous one implicitly.
         self.uncommitted = None;
-        // 0. The first iterate.
-        if !init {
-            let n = self.layout.coupling_len();
-            self.predictor.predict(&mut self.values[..n]);
+        // 0. The first iterate: every step starts from the last converged
+        // data, its coupling data extrapolated.
+        self.wv.resize(k * l, 0.0);
+        self.wf.resize(k * l, 0.0);
+        self.wv.truncate(k * l);
+        self.wf.truncate(k * l);
+        for step in self.wv.chunks_exact_mut(l.max(1)) {
+            step.copy_from_slice(&self.values);
         }
+        if !init {
+            self.predictor.predict_window(&mut self.wv, l, n, k);
+        }
+        self.wmonitors.resize(k, vec![Vec::new(); self.nodes.len()]);
+        self.wmonitors.truncate(k);
         for iteration in 1..=self.max_iterations {
             // 1. Every stage advances under the current iterate.
-            self.run_stages(bus, step, iteration, t_n, init)?;
-            // 2.–3. x̃ is in `fresh`: the residual and the measures.
-            let (converged, residual) = self.measures.check(
-                &self.layout,
-                &self.values,
-                &self.fresh,
-                &mut self.residual,
-                step,
-                iteration,
-            );
+            self.run_stages(bus, first, iteration, starts[0], k, init)?;
+            // 2.–3. x̃ is in `wf`: the residual and the measures, step by step.
+            self.residual.clear();
+            let mut converged = true;
+            for j in 0..k {
+                let (held, _) = self.measures.check(
+                    &self.layout,
+                    &self.wv[j * l..(j + 1) * l],
+                    &self.wf[j * l..(j + 1) * l],
+                    &mut self.step_residual,
+                    first + j as u64,
+                    iteration,
+                );
+                converged &= held;
+                self.residual.extend_from_slice(&self.step_residual);
+            }
+            let residual = vector::norm(&self.residual);
             if iteration == 1 {
-                self.layout.port_scale(&self.fresh, &mut self.scale);
+                self.scale.clear();
+                for j in 0..k {
+                    self.layout
+                        .port_scale(&self.wf[j * l..(j + 1) * l], &mut self.step_scale);
+                    self.scale.extend_from_slice(&self.step_scale);
+                }
                 self.accelerator.start_step(&self.scale);
             }
             // 4. Done, or the next iterate.
             if converged || iteration == self.max_iterations {
-                return self.accept(step, t_n, iteration, converged, residual);
+                return self.accept(first, starts, iteration, converged, residual);
             }
-            let n = self.layout.coupling_len();
-            self.accelerator
-                .next(&mut self.values[..n], &self.fresh[..n], &self.residual);
+            if k == 1 {
+                self.accelerator
+                    .next(&mut self.wv[..n], &self.wf[..n], &self.residual);
+            } else {
+                self.gather();
+                self.accelerator
+                    .next(&mut self.xw, &self.xtw, &self.residual);
+                for j in 0..k {
+                    self.wv[j * l..j * l + n].copy_from_slice(&self.xw[j * n..(j + 1) * n]);
+                }
+            }
         }
         unreachable!("the loop returns at its last iteration (max_iterations ≥ 1)")
     }
 
+    /// The coupling data of every step of the window, one after the other:
+    /// the iterate into `xw`, this iteration's outputs into `xtw`.
+    fn gather(&mut self) {
+        let (l, n) = (self.layout.len(), self.layout.coupling_len());
+        self.xw.clear();
+        self.xtw.clear();
+        for (v, f) in self.wv.chunks_exact(l).zip(self.wf.chunks_exact(l)) {
+            self.xw.extend_from_slice(&v[..n]);
+            self.xtw.extend_from_slice(&f[..n]);
+        }
+    }
+
     /// Step 1: each stage's nodes get their inputs and return their outputs
-    /// into `fresh`.
+    /// (of every step of the window) into `wf`.
     fn run_stages(
         &mut self,
         bus: &mut dyn Bus,
-        step: u64,
+        first: u64,
         iteration: u32,
         t_n: f64,
+        k: usize,
         init: bool,
     ) -> Result<(), CouplingError> {
         self.produced.iter_mut().for_each(|p| *p = false);
@@ -404,16 +513,17 @@ impl Coupler {
             let calls: Vec<(usize, Request)> = self.stages[s]
                 .iter()
                 .map(|&i| {
-                    let ex = Exchange {
-                        inputs: self.inputs_of(i),
-                    };
                     let command = if init {
-                        Command::Initialize(ex)
+                        Command::Initialize(self.exchange_of(i, 0))
+                    } else if k == 1 {
+                        Command::Advance(self.exchange_of(i, 0))
                     } else {
-                        Command::Advance(ex)
+                        Command::AdvanceWindow(Window {
+                            steps: (0..k).map(|j| self.exchange_of(i, j)).collect(),
+                        })
                     };
                     let request = Request {
-                        step,
+                        step: first,
                         iteration,
                         time_s: t_n,
                         command,
@@ -424,69 +534,82 @@ impl Coupler {
             let replies = bus.exchange(&calls)?;
             self.round_trips += 1;
             for (&(i, _), reply) in calls.iter().zip(replies) {
-                let out = self.expect_outputs(i, reply)?;
-                self.store(i, out);
+                let outputs = self.expect_outputs(i, reply, k)?;
+                for (j, out) in outputs.into_iter().enumerate() {
+                    self.store(i, j, out);
+                }
+                for p in &self.nodes[i].interface.outputs {
+                    let slot = self
+                        .layout
+                        .slot(&p.name)
+                        .expect("checked outputs are declared");
+                    self.produced[slot] = true;
+                }
             }
         }
         Ok(())
     }
 
-    /// The inputs of node `node`: coupling data from the iterate, other data
-    /// fresh where this iteration produced it.
-    fn inputs_of(&self, node: usize) -> Vec<Port> {
-        self.inputs[node]
+    /// The inputs of node `node` at step j of the window: coupling data from
+    /// the iterate, other data fresh where this iteration produced it.
+    fn exchange_of(&self, node: usize, j: usize) -> Exchange {
+        let l = self.layout.len();
+        let inputs = self.inputs[node]
             .iter()
             .map(|p| {
                 let slot = &self.layout.slots()[p.slot];
                 let source = if slot.coupling || !self.produced[p.slot] {
-                    &self.values
+                    &self.wv[j * l..(j + 1) * l]
                 } else {
-                    &self.fresh
+                    &self.wf[j * l..(j + 1) * l]
                 };
                 Port::new(p.name.clone(), source[slot.range()].to_vec())
             })
-            .collect()
+            .collect();
+        Exchange { inputs }
     }
 
-    /// Keeps a node's outputs (checked) in `fresh` and its monitors.
-    fn store(&mut self, node: usize, out: Outputs) {
+    /// Keeps a node's outputs (checked) of step j of the window in `wf`, and its monitors.
+    fn store(&mut self, node: usize, j: usize, out: Outputs) {
+        let l = self.layout.len();
         for p in out.outputs {
             let slot = self
                 .layout
                 .slot(&p.name)
                 .expect("checked outputs are declared");
-            self.fresh[self.layout.slots()[slot].range()].copy_from_slice(&p.values);
-            self.produced[slot] = true;
+            let range = self.layout.slots()[slot].range();
+            self.wf[j * l + range.start..j * l + range.end].copy_from_slice(&p.values);
         }
-        self.monitors[node] = out.monitors;
+        self.wmonitors[j][node] = out.monitors;
     }
 
     /// Step 4, converged (or accepted with `on_max_iterations = "warn"`).
     fn accept(
         &mut self,
-        step: u64,
-        t_n: f64,
+        first: u64,
+        starts: &[f64],
         iteration: u32,
         converged: bool,
         residual: f64,
-    ) -> Result<StepReport, CouplingError> {
+    ) -> Result<Vec<StepReport>, CouplingError> {
+        let k = starts.len();
         if !converged {
             match self.on_max_iterations {
                 OnMaxIterations::Error => {
                     return Err(CouplingError::NotConverged {
-                        step,
-                        time_s: t_n,
+                        step: first,
+                        time_s: starts[0],
                         iterations: iteration,
                         residual,
                         hint: self.hint,
                     });
                 }
                 OnMaxIterations::Warn => {
-                    self.unconverged += 1;
+                    self.unconverged += k as u64;
                     if self.unconverged <= WARN_UNCONVERGED {
                         tracing::warn!(
-                            step,
-                            t_n,
+                            step = first,
+                            t_n = starts[0],
                             iterations = iteration,
                             residual,
                             "step did not converge; committing it anyway{}",
@@ -503,18 +626,32 @@ impl Coupler {
         // Keep, as the first iterate of the next step, the data the committed
         // states were computed with: the iterate for the coupling data, the
         // fresh values for the rest.
-        for s in self.layout.slots().iter().filter(|s| !s.coupling) {
-            self.values[s.range()].copy_from_slice(&self.fresh[s.range()]);
+        let (l, n) = (self.layout.len(), self.layout.coupling_len());
+        for j in 0..k {
+            for s in self.layout.slots().iter().filter(|s| !s.coupling) {
+                let r = s.range();
+                self.wv[j * l + r.start..j * l + r.end]
+                    .copy_from_slice(&self.wf[j * l + r.start..j * l + r.end]);
+            }
         }
-        self.uncommitted = Some((step, t_n));
+        self.values.copy_from_slice(&self.wv[(k - 1) * l..k * l]);
+        if k >= 2 {
+            self.predictor
+                .set_before_last(&self.wv[(k - 2) * l..(k - 2) * l + n]);
+        }
+        let last = first + k as u64 - 1;
+        self.uncommitted = Some((last, starts[k - 1]));
         self.accelerator.end_step();
-        Ok(StepReport {
-            iterations: iteration,
-            residual,
-            converged,
-            monitors: self.monitors.concat(),
-            round_trips: std::mem::take(&mut self.round_trips),
-        })
+        let round_trips = std::mem::take(&mut self.round_trips);
+        Ok((0..k)
+            .map(|j| StepReport {
+                iterations: iteration,
+                residual,
+                converged,
+                monitors: self.wmonitors[j].concat(),
+                round_trips: if j + 1 == k { round_trips } else { 0 },
+            })
+            .collect())
     }
 
     fn check_outputs(&self, node: usize, out: &Outputs) -> Result<(), CouplingError> {
@@ -562,18 +699,34 @@ impl Coupler {
         Ok(())
     }
 
-    fn expect_outputs(&self, node: usize, reply: Reply) -> Result<Outputs, CouplingError> {
-        match reply {
-            Reply::Outputs(o) => {
-                self.check_outputs(node, &o)?;
-                Ok(o)
+    /// The outputs of the `k` steps a node was asked for, checked.
+    fn expect_outputs(
+        &self,
+        node: usize,
+        reply: Reply,
+        k: usize,
+    ) -> Result<Vec<Outputs>, CouplingError> {
+        let outputs = match reply {
+            Reply::Outputs(o) if k == 1 => vec![o],
+            Reply::WindowOutputs(w) if k > 1 && w.len() == k => w,
+            Reply::WindowOutputs(w) if k > 1 => {
+                return Err(CouplingError::Protocol {
+                    node: self.nodes[node].id.clone(),
+                    what: format!("the outputs of {} steps to a window of {k}", w.len()),
+                });
             }
-            Reply::Failed(f) => Err(CouplingError::Node(f)),
-            other => Err(CouplingError::Protocol {
-                node: self.nodes[node].id.clone(),
-                what: format!("{other:?} where outputs were expected"),
-            }),
+            Reply::Failed(f) => return Err(CouplingError::Node(f)),
+            other => {
+                return Err(CouplingError::Protocol {
+                    node: self.nodes[node].id.clone(),
+                    what: format!("{other:?} where outputs were expected"),
+                });
+            }
+        };
+        for o in &outputs {
+            self.check_outputs(node, o)?;
         }
+        Ok(outputs)
     }
 
     /// Whether a converged step waits for its (implicit) commit.
@@ -854,6 +1007,7 @@ mod tests {
             convergence: Combine::All,
             acceleration,
             predictor: Predictor::Constant,
+            window_steps: 1,
         }
     }
 
@@ -943,6 +1097,56 @@ mod tests {
             "constant: {:?}",
             iterations[0]
         );
+    }
+
+    /// Reference: the closed form y* = (3 + r t − 0.9)/2.8 of the drifting
+    /// map (t the start of the node's step) at every step of a window (the
+    /// fixed point is reached at every step, to 1e-12 as step by step); one round trip per stage and
+    /// iteration for the whole window; the linear predictor extrapolates
+    /// each step of the window, so a window converges in few iterations;
+    /// the last window of the run is shorter.
+    #[test]
+    fn a_window_reaches_the_fixed_point_at_every_step() {
+        let rate = 0.7;
+        let (mut c, mut bus) = setup_drifting(
+            Acceleration::IqnIls {
+                initial_relaxation: 0.3,
+                reuse_steps: 4,
+                filter: 1e-2,
+            },
+            Scheme::SerialImplicit,
+            rate,
+            Predictor::Linear,
+        );
+        c.initialize(&mut bus, 0.0).unwrap();
+        let mut first = 1u64;
+        for k in [3usize, 3, 3, 2] {
+            let starts: Vec<f64> = (0..k)
+                .map(|j| 0.1 * (first - 1 + j as u64) as f64)
+                .collect();
+            let reports = c.advance_window(&mut bus, first, &starts).unwrap();
+            assert_eq!(reports.len(), k);
+            for (j, r) in reports.iter().enumerate() {
+                // The drifting node reads t_n, the start of its step.
+                let y_star = (3.0 + rate * starts[j] - 0.9) / 2.8;
+                assert!(
+                    r.converged && (r.monitors[1] - y_star).abs() < 1e-12,
+                    "window at {first}, step {j}: y = {} against {y_star}",
+                    r.monitors[1]
+                );
+                let trips = if j + 1 == k { 2 * r.iterations } else { 0 };
+                assert_eq!(r.round_trips, trips, "two stages, once per iteration");
+            }
+            if first > 4 {
+                assert!(
+                    reports[0].iterations <= 6,
+                    "{} iterations",
+                    reports[0].iterations
+                );
+            }
+            first += k as u64;
+        }
+        c.finish(&mut bus).unwrap();
     }
 
     #[test]

@@ -52,6 +52,38 @@ impl PredictorState {
             None => self.before_last = Some(x.to_vec()),
         }
     }
+
+    /// The first iterate of a time window of `steps` steps: `window` holds
+    /// the steps one after the other, `stride` values each, and the first
+    /// `n` values of every step (its coupling data) all hold x_n; step j
+    /// (from 1) becomes x_n + j (x_n − x_{n−1}) (`linear`), which for one step
+    /// is [`PredictorState::predict`]. Remembers x_n.
+    pub fn predict_window(&mut self, window: &mut [f64], stride: usize, n: usize, steps: usize) {
+        if self.kind == Predictor::Constant {
+            return;
+        }
+        let had_history = self.before_last.is_some();
+        let before: Vec<f64> = self.before_last.clone().unwrap_or_default();
+        self.predict(&mut window[..n]);
+        if !had_history {
+            return;
+        }
+        for j in 1..steps {
+            let factor = (j + 1) as f64;
+            for i in 0..n {
+                let last = window[j * stride + i];
+                window[j * stride + i] = last + factor * (last - before[i]);
+            }
+        }
+    }
+
+    /// After a window of several steps: x_{n−1} is the converged data of
+    /// its second-to-last step (`linear` only).
+    pub fn set_before_last(&mut self, x: &[f64]) {
+        if self.kind == Predictor::Linear {
+            self.before_last = Some(x.to_vec());
+        }
+    }
 }
 
 #[cfg(test)]
@@ -71,5 +103,18 @@ mod tests {
         let mut c = PredictorState::new(Predictor::Constant);
         c.predict(&mut x);
         assert_eq!(x, [5.0]);
+    }
+
+    /// Reference: the definition, over a window of three steps (stride 2,
+    /// one coupling value per step): x_n = 3, x_{n−1} = 1 → 5, 7, 9; the
+    /// value after the coupling data is left alone.
+    #[test]
+    fn a_window_is_extrapolated_step_by_step() {
+        let mut p = PredictorState::new(Predictor::Linear);
+        p.set_before_last(&[1.0]);
+        let mut w = vec![3.0, -1.0, 3.0, -1.0, 3.0, -1.0];
+        p.predict_window(&mut w, 2, 1, 3);
+        assert_eq!(w, [5.0, -1.0, 7.0, -1.0, 9.0, -1.0]);
+        assert_eq!(p.history(), Some(&[3.0][..]));
     }
 }

@@ -32,7 +32,19 @@ pub struct CouplingSection {
     /// (`constant`) or its linear extrapolation from the last two steps.
     #[serde(default)]
     pub predictor: Predictor,
+    /// Waveform iteration: the steps of one time window, whose coupling data
+    /// are iterated together (default 1: step by step; see
+    /// [`super::Coupler::advance_window`]).
+    #[serde(default = "default_window_steps")]
+    pub window_steps: u32,
 }
+
+fn default_window_steps() -> u32 {
+    1
+}
+
+/// Most steps of a time window (`window_steps`).
+pub const MAX_WINDOW_STEPS: u32 = 1000;
 
 /// The first iterate x⁰_{n+1} of a step's coupling data.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
@@ -331,6 +343,15 @@ impl CouplingSection {
     pub fn check(&self) -> Result<(), ParamError> {
         if self.max_iterations == 0 {
             return Err(ParamError::key("max_iterations", "expected at least 1"));
+        }
+        if !(1..=MAX_WINDOW_STEPS).contains(&self.window_steps) {
+            return Err(ParamError::key(
+                "window_steps",
+                format!(
+                    "expected 1 to {MAX_WINDOW_STEPS} steps per window, got {}",
+                    self.window_steps
+                ),
+            ));
         }
         if self.absolute_tolerance.is_none() && self.relative_tolerance.is_none() {
             return Err(ParamError::message(

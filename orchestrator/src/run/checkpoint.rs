@@ -109,8 +109,14 @@ pub struct Counters {
 impl Counters {
     /// Adds a committed step (step 0, the initial state, adds only its
     /// iterations and round trips).
+    ///
+    /// A time window of k steps iterates its steps together: its iterations
+    /// count once (on its last row), and each of its steps adds 1/k of them
+    /// to the mean per step; the maximum is that of a window.
     pub fn add(&mut self, row: &StepRow) {
-        self.iterations_total += u64::from(row.iterations);
+        if row.window_end {
+            self.iterations_total += u64::from(row.iterations);
+        }
         self.round_trips += u64::from(row.round_trips);
         if row.step > 0 {
             if !row.converged {
@@ -119,7 +125,8 @@ impl Counters {
             self.steps_completed = row.step;
             self.iterations_max = self.iterations_max.max(row.iterations);
             let n = self.steps_completed as f64;
-            self.iterations_mean += (f64::from(row.iterations) - self.iterations_mean) / n;
+            let per_step = f64::from(row.iterations) / f64::from(row.window_steps.max(1));
+            self.iterations_mean += (per_step - self.iterations_mean) / n;
         }
         self.time_reached_s = row.time_s;
     }

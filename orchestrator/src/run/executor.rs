@@ -106,52 +106,76 @@ pub fn execute(
     let mut iterations = 0u64;
     let mut outcome = Ok(());
     let mut interrupted = None;
-    for step in first..=steps {
+    let window = coupler.window_steps().max(1) as u64;
+    let mut step = first;
+    while step <= steps {
         if step > 0
             && let Some(signal) = super::interrupt::requested()
         {
             interrupted = Some((signal, step - 1));
             break;
         }
-        let t_n = step.saturating_sub(1) as f64 * time_step_s;
-        let report = if step == 0 {
-            coupler.initialize(bus, 0.0)
+        // The initialization alone, then windows of `window` steps (the
+        // last one shorter), each step starting at t_n = (n − 1) Δt.
+        let k = if step == 0 {
+            1
         } else {
-            coupler.advance(bus, step, t_n)
+            window.min(steps - step + 1)
         };
-        match report {
-            Ok(r) => {
-                iterations += u64::from(r.iterations);
-                let row = StepRow {
-                    step,
-                    time_s: step as f64 * time_step_s,
-                    monitors: r.monitors,
-                    iterations: r.iterations,
-                    residual: r.residual,
-                    converged: r.converged,
-                    round_trips: r.round_trips,
-                };
-                for o in observers.iter_mut() {
-                    o.on_step(&row)?;
+        let starts: Vec<f64> = (step..step + k)
+            .map(|s| s.saturating_sub(1) as f64 * time_step_s)
+            .collect();
+        let reports = if step == 0 {
+            coupler.initialize(bus, 0.0).map(|r| vec![r])
+        } else {
+            coupler.advance_window(bus, step, &starts)
+        };
+        let last = step + k - 1;
+        match reports {
+            Ok(reports) => {
+                for (j, r) in reports.into_iter().enumerate() {
+                    iterations += u64::from(r.iterations) * u64::from(j == 0);
+                    let row = StepRow {
+                        step: step + j as u64,
+                        time_s: (step + j as u64) as f64 * time_step_s,
+                        monitors: r.monitors,
+                        iterations: r.iterations,
+                        residual: r.residual,
+                        converged: r.converged,
+                        round_trips: r.round_trips,
+                        window_steps: k as u32,
+                        window_end: j as u64 + 1 == k,
+                    };
+                    for o in observers.iter_mut() {
+                        o.on_step(&row)?;
+                    }
                 }
+                // A checkpoint after the initialization and at the end of
+                // the window that reaches a multiple of `every_steps`.
                 if let Some(c) = checkpoints
-                    && step % c.every_steps == 0
-                    && step < steps
-                    && let Err(e) = c.write(coupler, bus, step, observers)
+                    && (step == 0 || last / c.every_steps > (step - 1) / c.every_steps)
+                    && last < steps
+                    && let Err(e) = c.write(coupler, bus, last, observers)
                 {
                     outcome = Err(e.context(format!(
-                        "run {}: the checkpoint of step {step}",
+                        "run {}: the checkpoint of step {last}",
                         info.run_id
                     )));
                     break;
                 }
             }
             Err(e) => {
-                outcome = Err(anyhow::Error::new(e)
-                    .context(format!("run {}: step {step} (t = {t_n} s)", info.run_id)));
+                let what = if k == 1 {
+                    format!("step {step} (t = {} s)", starts[0])
+                } else {
+                    format!("the window of steps {step}–{last} (t = {} s)", starts[0])
+                };
+                outcome =
+                    Err(anyhow::Error::new(e).context(format!("run {}: {what}", info.run_id)));
                 break;
             }
         }
+        step += k;
     }
     // Interrupted after a step: a checkpoint of it, to resume from.
     if let (Some(c), Some((_, step)), Ok(())) = (checkpoints, interrupted, &outcome)

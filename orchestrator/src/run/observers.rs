@@ -73,14 +73,20 @@ pub struct StepRow {
     pub time_s: f64,
     /// Monitored values, in the order of the header.
     pub monitors: Vec<f64>,
-    /// Coupling iterations of the step.
+    /// Coupling iterations of the step (of its time window, which
+    /// `window_steps` > 1 iterates as one).
     pub iterations: u32,
     /// Final fixed-point residual ‖r‖₂.
     pub residual: f64,
     /// Whether the convergence measures held.
     pub converged: bool,
-    /// Round trips to the nodes in the step.
+    /// Round trips to the nodes in the step (in its window, on the row of
+    /// the window's last step; 0 on the others).
     pub round_trips: u32,
+    /// Steps of the step's time window (1: step by step).
+    pub window_steps: u32,
+    /// Whether this is the last step of its window (always, step by step).
+    pub window_end: bool,
 }
 
 /// How a run ended.
