@@ -134,7 +134,7 @@ enum Command {
     Node(railbridge::tools::node::Args),
     /// Serve a zenoh router, for nodes and an orchestrator that reach each other only through it.
     Router(railbridge::tools::router::Args),
-    /// Benchmarks that print figures (`railbridge bench link`).
+    /// Benchmarks that print figures (`railbridge bench link`, `railbridge bench scaling`).
     Bench(railbridge::tools::bench::Args),
     // Conformance takes its help text from its `Args`.
     Conformance(railbridge::tools::conformance::Args),

@@ -406,3 +406,52 @@ fn safety_on_what_is_not_a_vehicle_run_exits_2() {
     );
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `railbridge bench scaling` on the paper's case, a few steps of each
+/// variant: one table row per variant (the base, two cars, a window of two),
+/// none failed, the train's case file removed afterwards; a bad bridge model
+/// is refused before anything runs.
+#[test]
+fn bench_scaling_prints_one_row_per_variant() {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/viaduct-gust.toml");
+    let case = case.to_str().unwrap();
+    let (code, out, err) = railbridge(&[
+        "bench",
+        "scaling",
+        "--case",
+        case,
+        "--seconds",
+        "0.004",
+        "--cars",
+        "1,2",
+        "--bridge",
+        "20",
+        "--windows",
+        "1,2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| cars"))
+        .collect();
+    assert_eq!(rows.len(), 3, "{out}");
+    assert!(rows.iter().all(|r| !r.contains("failed")), "{out}");
+    assert!(
+        rows[1].starts_with("| 2 | 20 modes | 1 |") && rows[2].starts_with("| 1 | 20 modes | 2 |"),
+        "{out}"
+    );
+    let cases = Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases");
+    let left: Vec<_> = std::fs::read_dir(&cases)
+        .unwrap()
+        .flatten()
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with(".railbridge-bench")
+        })
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    let (code, _, err) = railbridge(&["bench", "scaling", "--case", case, "--bridge", "many"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--bridge") && err.contains("many"), "{err}");
+}

@@ -72,6 +72,8 @@ enum What {
         #[arg(long, default_value_t = 3.0)]
         case_seconds: f64,
     },
+    /// How the cost of a coupled case grows with cars, bridge modes and the window.
+    Scaling(super::scaling::ScalingArgs),
     /// (internal) the echo server of `bench link`.
     #[command(hide = true)]
     EchoServer {
@@ -101,6 +103,7 @@ pub fn run_bench(args: Args) -> anyhow::Result<()> {
             repeat,
             CoupledCase::from_args(case, case_seconds)?,
         ),
+        What::Scaling(a) => super::scaling::run_scaling(a),
         What::EchoServer {
             run_id,
             connect,
@@ -335,19 +338,20 @@ impl CoupledCase {
 }
 
 /// The figures of a finished run that its `summary.json` holds.
-struct SummaryFigures {
+pub(crate) struct SummaryFigures {
     /// Simulated time / wall time of the loop.
-    real_time_factor: f64,
+    pub real_time_factor: f64,
     /// Exchanges with the nodes (each a set of requests in flight together).
-    round_trips: f64,
+    pub round_trips: f64,
     /// Steps done.
-    steps: f64,
+    pub steps: f64,
     /// Mean coupling iterations per step.
-    iterations_mean: f64,
+    pub iterations_mean: f64,
 }
 
 impl SummaryFigures {
-    fn read(out_dir: &std::path::Path) -> anyhow::Result<Self> {
+    /// Reads `out_dir/summary.json`.
+    pub(crate) fn read(out_dir: &std::path::Path) -> anyhow::Result<Self> {
         let path = out_dir.join("summary.json");
         let text = std::fs::read_to_string(&path)?;
         let v: serde_json::Value = serde_json::from_str(&text)?;
@@ -750,7 +754,7 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-fn tempdir() -> anyhow::Result<std::path::PathBuf> {
+pub(crate) fn tempdir() -> anyhow::Result<std::path::PathBuf> {
     let dir = std::env::temp_dir().join(format!("railbridge-bench-{}", RunId::fresh()));
     std::fs::create_dir_all(&dir)?;
     Ok(dir)

@@ -14,7 +14,8 @@
 //! | `plot.rs` | `railbridge plot`: time histories of runs (drawing in `chart.rs`) |
 //! | `safety.rs` | `railbridge safety`: running-safety assessment of a run |
 //! | `study/` | `railbridge study`: parametric studies, bisections (characteristic wind curves), Slurm arrays |
-//! | `bench.rs` | `railbridge bench`: benchmarks that print figures |
+//! | `bench.rs` | `railbridge bench`: benchmarks that print figures (`link`) |
+//! | `scaling.rs` | `railbridge bench scaling`: the cost of a coupled case against cars, bridge model and window |
 //! | `certs.rs` | throwaway TLS certificates (`bench link --tls`, tests) |
 //! | `conformance.rs` | `railbridge conformance`: an external node through the node contract |
 //! | `node.rs` | `railbridge node`: serve one node by hand |
@@ -30,6 +31,7 @@ pub mod node;
 pub mod plot;
 pub mod router;
 pub mod safety;
+pub mod scaling;
 pub mod study;
 pub mod sweep;
 pub mod track;
