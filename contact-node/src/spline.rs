@@ -13,6 +13,11 @@ pub struct CubicSpline {
     z: Vec<f64>,
     /// Second derivatives at the knots.
     m: Vec<f64>,
+    /// Interval look-up: `buckets[b]` is the interval of the left end of
+    /// bucket b of equal width over [y₀, y_{n−1}] (see [`CubicSpline::interval`]).
+    buckets: Vec<u32>,
+    /// Buckets per unit of y.
+    bucket_scale: f64,
 }
 
 impl CubicSpline {
@@ -41,18 +46,14 @@ impl CubicSpline {
                 m[i] = d_prime[i] - c_prime[i] * m[i + 1];
             }
         }
-        Self { y, z, m }
+        Self::with_buckets(y, z, m)
     }
 
     /// The piecewise-linear interpolant through the same points (all second
     /// derivatives zero): used for profiles with true kinks (knife-edge rails).
     pub fn linear(y: Vec<f64>, z: Vec<f64>) -> Self {
         let n = y.len();
-        Self {
-            y,
-            z,
-            m: vec![0.0; n],
-        }
+        Self::with_buckets(y, z, vec![0.0; n])
     }
 
     /// Smallest abscissa.
@@ -75,15 +76,50 @@ impl CubicSpline {
         &self.z
     }
 
+    /// The spline with its bucket index (one bucket per knot).
+    fn with_buckets(y: Vec<f64>, z: Vec<f64>, m: Vec<f64>) -> Self {
+        let n = y.len();
+        let span = y[n - 1] - y[0];
+        let count = n.max(1);
+        let bucket_scale = if span > 0.0 { count as f64 / span } else { 0.0 };
+        let mut buckets = Vec::with_capacity(count);
+        let mut i = 0usize;
+        for b in 0..count {
+            let left = y[0] + b as f64 / bucket_scale.max(f64::MIN_POSITIVE);
+            while i + 2 < n && y[i + 1] <= left {
+                i += 1;
+            }
+            buckets.push(i as u32);
+        }
+        Self {
+            y,
+            z,
+            m,
+            buckets,
+            bucket_scale,
+        }
+    }
+
+    /// The interval i of `y`: the largest i ≤ n − 2 with y_i ≤ y (0 below
+    /// y₀) — what a binary search over the knots gives, found from the
+    /// bucket of `y` and a short walk (the profiles' knots are nearly
+    /// evenly spaced: a step or two).
     fn interval(&self, y: f64) -> usize {
         let n = self.y.len();
-        match self
-            .y
-            .binary_search_by(|p| p.partial_cmp(&y).unwrap_or(std::cmp::Ordering::Less))
-        {
-            Ok(i) => i.min(n - 2),
-            Err(i) => i.saturating_sub(1).min(n - 2),
+        let b = ((y - self.y[0]) * self.bucket_scale).max(0.0);
+        let b = if b.is_finite() {
+            (b as usize).min(self.buckets.len() - 1)
+        } else {
+            0
+        };
+        let mut i = self.buckets[b] as usize;
+        while i + 2 < n && self.y[i + 1] <= y {
+            i += 1;
         }
+        while i > 0 && self.y[i] > y {
+            i -= 1;
+        }
+        i
     }
 
     /// Value, first and second derivative at `y`.
@@ -120,6 +156,36 @@ impl CubicSpline {
 
 #[cfg(test)]
 mod tests {
+    /// The interval of a binary search over the knots (the reference of
+    /// [`super::CubicSpline::interval`]).
+    fn binary_interval(y: &[f64], x: f64) -> usize {
+        let n = y.len();
+        match y.binary_search_by(|p| p.partial_cmp(&x).unwrap_or(std::cmp::Ordering::Less)) {
+            Ok(i) => i.min(n - 2),
+            Err(i) => i.saturating_sub(1).min(n - 2),
+        }
+    }
+
+    /// Reference: a binary search over the knots, on uneven knots (a
+    /// geometric run and a cluster), at the knots themselves, between them
+    /// and outside the range: the same interval everywhere.
+    #[test]
+    fn the_bucket_look_up_is_the_binary_search() {
+        let mut y: Vec<f64> = (0..40).map(|i| 1.1f64.powi(i) - 1.0).collect();
+        let last = y[39];
+        y.extend((1..30).map(|i| last + 1e-3 * i as f64));
+        let z: Vec<f64> = y.iter().map(|v| v.sin()).collect();
+        let s = super::CubicSpline::new(y.clone(), z);
+        let mut probes: Vec<f64> = y.clone();
+        for w in y.windows(2) {
+            probes.extend([0.5 * (w[0] + w[1]), w[1] - 1e-12, w[0] + 1e-12]);
+        }
+        probes.extend([-1.0, y[0] - 1e-15, y[y.len() - 1], y[y.len() - 1] + 1.0]);
+        for p in probes {
+            assert_eq!(s.interval(p), binary_interval(&y, p), "at {p}");
+        }
+    }
+
     use super::*;
 
     // Reference: a cubic spline reproduces straight lines exactly, and converges
