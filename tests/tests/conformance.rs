@@ -80,7 +80,7 @@ fn line<'a>(lines: &'a [String], name: &str) -> &'a str {
         .unwrap_or_else(|| panic!("no `{name}` line in {lines:?}"))
 }
 
-const CHECKS: [&str; 11] = [
+const CHECKS: [&str; 12] = [
     "handshake",
     "configure",
     "ports",
@@ -90,6 +90,7 @@ const CHECKS: [&str; 11] = [
     "commit",
     "checkpoint",
     "bad",
+    "window",
     "strangers",
     "shutdown",
 ];
@@ -112,6 +113,10 @@ fn our_own_nodes_pass_every_check() {
         for c in CHECKS {
             assert!(line(&lines, c).starts_with("ok"), "{kind}: {lines:#?}");
         }
+        assert!(
+            line(&lines, "window").contains("one by one"),
+            "{kind} serves time windows: {lines:#?}"
+        );
     }
 }
 

@@ -28,11 +28,16 @@
 //! 9. `bad inputs` — a port of the wrong length, a NaN, a missing port and an
 //!    `Advance` out of sequence are each answered with `Failed`, and leave the
 //!    committed state as it was (the next good `Advance` answers as before);
-//! 10. `strangers` — it answers nothing that is not sealed for it (WIRE.md
+//! 10. `window` — an `AdvanceWindow` of steps 2 and 3 (WIRE.md §6, "Time
+//!     windows") is answered with the outputs of both steps, byte-identical
+//!     to an `Advance` of step 2 and, once step 2 is committed, of step 3
+//!     with the same inputs; or the node says it does not serve windows
+//!     (optional: a run with `window_steps` > 1 then names it);
+//! 11. `strangers` — it answers nothing that is not sealed for it (WIRE.md
 //!     §3a): garbage bytes, a `Shutdown` sealed with another secret, and a
 //!     `Shutdown` sealed with the run's secret but an old sequence number (a
 //!     replay) each get no reply within 0.3 s;
-//! 11. `shutdown` — it acknowledges the shutdown (so it obeyed none of those).
+//! 12. `shutdown` — it acknowledges the shutdown (so it obeyed none of those).
 //!
 //! Exit code 0 only if every check holds; 1 otherwise (2 for a bad case).
 
@@ -648,6 +653,36 @@ fn conduct<E: Endpoint>(
             .map(|()| format!("refused: {}; the committed state stayed", v.join(", ")))
     });
     check("bad inputs", bad_inputs);
+    // 10. A time window of steps 2 and 3 from the committed step 1: its
+    // steps answer as an Advance of step 2 and, after step 2 is committed,
+    // an Advance of step 3 do (with the same inputs).
+    let window = match h.advance_window(2, &[good.to_vec(), good.to_vec()]) {
+        Err(f) if f.message.starts_with(TRANSPORT) => Err(f.message),
+        Err(f) => Ok(format!(
+            "does not serve AdvanceWindow (optional; a run with `window_steps` > 1 names it): {}",
+            f.message
+        )),
+        Ok(w) => {
+            let mut w = w.into_iter();
+            let (w2, w3) = (w.next(), w.next());
+            let w2 = w2
+                .ok_or_else(|| "no outputs".to_string())
+                .and_then(|o| check_outputs(&interface, &o).map(|()| o));
+            let w3 = w3
+                .ok_or_else(|| "no outputs".to_string())
+                .and_then(|o| check_outputs(&interface, &o).map(|()| o));
+            let step3 = declared(h.advance(2, good))
+                .and_then(|_| h.commit(2).map_err(|f| f.message))
+                .and_then(|()| declared(h.advance(3, good)));
+            same_reply(&step2, &w2)
+                .map_err(|e| format!("its step 2: {e}"))
+                .and_then(|()| same_reply(&step3, &w3).map_err(|e| format!("its step 3: {e}")))
+                .map(|()| {
+                    "a window of steps 2 and 3 answered as steps 2 and 3 one by one".to_string()
+                })
+        }
+    };
+    check("window", window);
     check("strangers", strangers());
     check(
         "shutdown",
