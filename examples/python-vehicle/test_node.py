@@ -254,6 +254,36 @@ class Node(unittest.TestCase):
         self.assertEqual(decode_reply(h.handle(request(2, 0, DT, wire.COMMIT))[0])[0],
                          "committed")
 
+    # Reference: WIRE.md §6, "Time windows" — an AdvanceWindow of steps 1-3
+    # answers as steps 1, 2, 3 one by one with the same inputs, repeated it
+    # rolls back to step 0, and the next window's first request commits it.
+    def test_a_window_is_its_steps_one_by_one(self):
+        h, _ = self.configured()
+        loads = self.static_loads(h)
+        other = [x * 1.01 + 10.0 for x in loads]
+        h.handle(exchange(wire.INITIALIZE, 0, 1, loads))
+        steps = [loads, other, loads]
+        one_by_one = [h.handle(exchange(wire.ADVANCE, k + 1, 1, v))[0] for k, v in
+                      enumerate(steps)]
+        h2, _ = self.configured()
+        h2.handle(exchange(wire.INITIALIZE, 0, 1, loads))
+        body = wire.varint(3) + b"".join(wire.varint(1) + wire.port("wheel_loads", v)
+                                         for v in steps)
+        window = request(1, 1, 0.0, wire.ADVANCE_WINDOW, body)
+        for _ in range(2):  # the second time: a rollback to step 0
+            r = wire.Reader(h2.handle(window)[0])
+            self.assertEqual((r.varint(), r.varint(), r.varint()),
+                             (wire.SCHEMA_VERSION, wire.R_WINDOW_OUTPUTS, 3))
+            for want in one_by_one:
+                self.assertEqual(wire.varint(wire.SCHEMA_VERSION) + wire.varint(wire.R_OUTPUTS)
+                                 + r.buf[r.i:r.i + len(want) - 2], want)
+                r.i += len(want) - 2
+            self.assertEqual(r.i, len(r.buf))
+        nxt = h2.handle(exchange(wire.ADVANCE, 4, 1, loads))[0]
+        self.assertEqual(decode_reply(nxt)[0], "outputs")
+        self.assertEqual(decode_reply(h2.handle(exchange(wire.ADVANCE, 2, 1, loads))[0])[0],
+                         "failed")
+
     # Reference: WIRE.md §6 and §7b — out-of-sequence requests and bad ports
     # are answered with Failed naming the port (and the value's index), and
     # leave the committed state untouched.

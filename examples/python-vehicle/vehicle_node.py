@@ -228,6 +228,7 @@ class Host:
         self.train: Train | None = None
         self.committed = None
         self.trial = None
+        self.trial_first = 0  # the first step of the trial's window
 
     def handle(self, payload: bytes) -> tuple[bytes, bool]:
         """The reply to one request payload, and whether the node has shut down."""
@@ -278,10 +279,16 @@ class Host:
             if req.step != 0:
                 raise Refused(f"initialize must be at step 0, got step {req.step}")
             self.trial = self.train.initial(req.inputs)
+            self.trial_first = 0
             self.phase, self.phase_step = "trial", 0
             return self._outputs(self.trial)
         if c == wire.ADVANCE:
-            return self._advance(req)
+            return self._outputs(self._advance(req, [req.inputs])[0])
+        if c == wire.ADVANCE_WINDOW:
+            if not req.window:
+                raise Refused("a window of no steps")
+            return wire.reply_window_outputs(
+                [self.train.outputs(s) for s in self._advance(req, req.window)])
         if c == wire.COMMIT:
             if phase == "trial" and self.phase_step == req.step:
                 self.committed, self.trial = self.trial, None
@@ -321,31 +328,41 @@ class Host:
         return wire.reply_configured([(WHEEL_LOADS, 12 * n_w)],
                                      [(WHEELSET_KINEMATICS, 13 * n_w)], train.monitors)
 
-    def _advance(self, req):
+    def _advance(self, req, window):
+        """Advance (one step) or AdvanceWindow (WIRE.md §6, "Time windows"):
+        from the committed state through the steps of `window` (each step's
+        inputs), step n+j from the state step n+j-1 reached; returns the
+        states at every step, the last one the trial."""
         step, phase, ps = req.step, self.phase, self.phase_step
         if phase == "committed":
             ok, commit_first = step == ps + 1, False
-        elif phase == "trial" and step == ps:
-            ok, commit_first = ps > 0, False  # another iteration: roll back and redo
+        elif phase == "trial" and step == self.trial_first:
+            ok, commit_first = self.trial_first > 0, False  # another iteration: redo
         elif phase == "trial":
             ok, commit_first = step == ps + 1, True  # the next step commits this one
         else:
             ok, commit_first = False, False
         if not ok:
-            raise Refused(f"advance of step {step} out of sequence (node state: {self._state()})")
+            what = "advance" if len(window) == 1 else "window"
+            raise Refused(f"{what} of step {step} out of sequence (node state: {self._state()})")
         if commit_first:
             self.committed, self.trial = self.trial, None
             self.phase, self.phase_step = "committed", step - 1
+        states, state = [], self.committed
         try:
-            trial = self.train.advance(self.committed, req.time_s, req.inputs)
+            for j, inputs in enumerate(window):
+                t_n = req.time_s if j == 0 else (step - 1 + j) * self.train.dt
+                state = self.train.advance(state, t_n, inputs)
+                states.append(state)
         except Exception:
             # The step has no trial: the next Advance of it starts again.
             self.trial = None
             self.phase, self.phase_step = "committed", step - 1
             raise
-        self.trial = trial
-        self.phase, self.phase_step = "trial", step
-        return self._outputs(trial)
+        self.trial = state
+        self.trial_first = step
+        self.phase, self.phase_step = "trial", step + len(window) - 1
+        return states
 
     def _outputs(self, states):
         outputs, monitors = self.train.outputs(states)

@@ -37,12 +37,14 @@ from dataclasses import dataclass, field
 SCHEMA_VERSION = 4
 
 # Command variant indices (WIRE.md §4).
-HANDSHAKE, CONFIGURE, INITIALIZE, ADVANCE, COMMIT, SHUTDOWN, CHECKPOINT, RESTORE = range(8)
+(HANDSHAKE, CONFIGURE, INITIALIZE, ADVANCE, COMMIT, SHUTDOWN, CHECKPOINT, RESTORE,
+ ADVANCE_WINDOW) = range(9)
 COMMAND_NAMES = ["Handshake", "Configure", "Initialize", "Advance", "Commit", "Shutdown",
-                 "Checkpoint", "Restore"]
+                 "Checkpoint", "Restore", "AdvanceWindow"]
 
 # Reply variant indices (WIRE.md §5).
 R_HANDSHAKE, R_CONFIGURED, R_OUTPUTS, R_COMMITTED, R_SHUTTING_DOWN, R_FAILED = range(6)
+R_WINDOW_OUTPUTS = 8
 
 _F64 = struct.Struct("<d")
 
@@ -122,6 +124,15 @@ def reply_outputs(outputs, monitors) -> bytes:
     """outputs: [(name, values)], monitors: values in the declared order."""
     body = varint(len(outputs)) + b"".join(port(n, v) for n, v in outputs)
     return _message(R_OUTPUTS, body + f64_vec(monitors))
+
+
+def reply_window_outputs(steps) -> bytes:
+    """steps: [(outputs, monitors)] of every step of a window, in time order (WIRE.md §5)."""
+    body = varint(len(steps))
+    for outputs, monitors in steps:
+        body += varint(len(outputs)) + b"".join(port(n, v) for n, v in outputs)
+        body += f64_vec(monitors)
+    return _message(R_WINDOW_OUTPUTS, body)
 
 
 def reply_committed() -> bytes:
@@ -221,6 +232,8 @@ class Request:
     parameters_toml: str = ""
     # Initialize, Advance
     inputs: dict[str, list[float]] = field(default_factory=dict)
+    # AdvanceWindow: the inputs of every step of the window, in time order
+    window: list[dict[str, list[float]]] = field(default_factory=list)
 
     @property
     def name(self) -> str:
@@ -255,6 +268,9 @@ def read_request(r: Reader) -> Request:
         req.parameters_toml = r.string("parameters_toml")
     elif command in (INITIALIZE, ADVANCE):
         req.inputs = r.ports("inputs")
+    elif command == ADVANCE_WINDOW:  # Vec<Exchange>: a count, then each step's ports
+        n = r.varint("window steps", 32)
+        req.window = [r.ports(f"window step {k + 1} inputs") for k in range(n)]
     elif command in (COMMIT, SHUTDOWN, CHECKPOINT):
         pass
     elif command == RESTORE:  # Snapshot: kind, then the state's bytes (WIRE.md §4)
@@ -265,7 +281,7 @@ def read_request(r: Reader) -> Request:
         req.snapshot_state = r.buf[r.i:r.i + n]
         r.i += n
     else:
-        raise DecodeError(f"unknown command variant {command} (expected 0-7)")
+        raise DecodeError(f"unknown command variant {command} (expected 0-8)")
     return req
 
 

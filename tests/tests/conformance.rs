@@ -162,4 +162,8 @@ fn the_python_vehicle_passes_every_check() {
     for c in CHECKS {
         assert!(line(&lines, c).starts_with("ok"), "{lines:#?}");
     }
+    assert!(
+        line(&lines, "window").contains("one by one"),
+        "the Python vehicle serves time windows: {lines:#?}"
+    );
 }
