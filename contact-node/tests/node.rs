@@ -489,6 +489,9 @@ fn bad_ports_derailment_and_standstill_are_named() {
         e.contains("wheelset 2") && e.contains("20") && e.contains("derail"),
         "{e}"
     );
+    // Both derailed: the first is named.
+    let e = fails(&ports(&[off, off], &tr));
+    assert!(e.contains("wheelset 1 (of 2)"), "{e}");
     // Standstill of wheelset 1.
     let stop = wheelset([0.0, 0.0, h], [0.0, 0.0, 0.0]).kinematics();
     let e = fails(&ports(&[stop, ok], &tr));

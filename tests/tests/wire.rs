@@ -33,7 +33,7 @@ fn wire_md_states_the_schema_version_of_the_code() {
     let examples = text
         .matches(&format!("{v:02X}                     schema version {v}"))
         .count();
-    assert_eq!(examples, 5, "every byte example starts with version {v}");
+    assert_eq!(examples, 7, "every byte example starts with version {v}");
     assert!(
         text.contains(&format!("SCHEMA_VERSION = {v}\n")),
         "the Python node's version"
