@@ -46,6 +46,23 @@ fn kill_after_rows(args: &[&str], out: &Path, after: usize) -> usize {
     rows(out)
 }
 
+/// `railbridge run --resume OUT --placement in-process`, which must
+/// complete; the `timeseries.csv` it leaves.
+fn resume_to_the_end(out: &Path) -> Vec<u8> {
+    let o = Command::new(railbridge_bin())
+        .args([
+            "run",
+            "--resume",
+            out.to_str().unwrap(),
+            "--placement",
+            "in-process",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read(out.join("timeseries.csv")).unwrap()
+}
+
 /// Waits until no process of run `run_id` is left (the spawned nodes die
 /// with their orchestrator), at most 10 s.
 fn no_process_of(run_id: &str) {
@@ -86,12 +103,7 @@ fn resume_after_sigkill_at_three_steps_of_the_viaduct_case_is_byte_identical() {
         let again = ["run", "--resume", out_s, "--placement", placement];
         killed.push(kill_after_rows(&again, &out, after));
     }
-    let o = Command::new(railbridge_bin())
-        .args(["run", "--resume", out_s, "--placement", "in-process"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let got = std::fs::read(out.join("timeseries.csv")).unwrap();
+    let got = resume_to_the_end(&out);
     assert!(
         got == reference,
         "resumed after kills at rows {killed:?}: timeseries.csv differs from the uninterrupted run"
@@ -153,12 +165,7 @@ fn a_run_in_windows_resumes_byte_identical_from_a_window_end() {
         window[1],
     ];
     kill_after_rows(&first, &out, 70);
-    let o = Command::new(railbridge_bin())
-        .args(["run", "--resume", out_s, "--placement", "in-process"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let got = std::fs::read(out.join("timeseries.csv")).unwrap();
+    let got = resume_to_the_end(&out);
     assert!(
         got == reference,
         "timeseries.csv differs from the uninterrupted run"

@@ -115,7 +115,7 @@ pub enum PlacementMode {
     #[default]
     Spawned,
     /// Each node on its own thread, serving on the orchestrator's zenoh
-    /// session (or its own: [`InProcessSession`]).
+    /// session (or on its own, with `in_process_session = "own"`).
     InProcess,
     /// Wait for nodes started by someone else (`railbridge node …`).
     External,
