@@ -570,9 +570,9 @@ fn half_contact_base(nominal: &[WheelLoads; 2]) -> f64 {
 // rolled track itself (the deck-roll path of the evaluation): the nominal
 // loads rotated by θ.
 //
-// Regression: with the rails translated by ±c/2 and their heads untilted
-// (the node before), this pose got normal forces of 48.7 and 11.6 kN
-// instead of 70.0 kN, longitudinal creepages −3.0e-3 and +2.3e-3 instead
+// What it guards: rails rolled about the track point. Rails translated by
+// ±c/2 with their heads untilted would give this pose normal forces of 48.7
+// and 11.6 kN instead of 70.0 kN, longitudinal creepages −3.0e-3 and +2.3e-3 instead
 // of 2.0e-4 (the axle rolled by θ against the contact points of the row at
 // the centre's shift, −h θ = −0.9 mm: an effective rolling radius off by
 // σ b θ), lateral forces −557 and 464 N instead of −442 and 162 N.
@@ -643,10 +643,10 @@ fn a_constant_cross_level_equals_the_rolled_track() {
 // centre: within 1e-3 r θ̇ / V (measured 1.7e-8 and 1.8e-8, one and two
 // points), the longitudinal creepage and spin to rounding (1e-12).
 //
-// Regression: with the rails translated (the node before), the lateral
-// creepage held (4e-8), the longitudinal creepages were −1.9e-3 and
-// +1.3e-3 instead of 2.0e-4 and the spin −3.8e-2 and 0.15 instead of
-// ∓5.3e-2 per m.
+// What it guards: rails rolled about the track point. With the rails
+// translated instead, the lateral creepage would hold (4e-8), but the
+// longitudinal creepages would be −1.9e-3 and +1.3e-3 instead of 2.0e-4 and
+// the spin −3.8e-2 and 0.15 instead of ∓5.3e-2 per m.
 #[test]
 fn a_cross_level_ramp_followed_by_the_wheelset_has_the_nominal_creepages() {
     let slope = 4e-4;

@@ -264,7 +264,7 @@ fn recorded_exchanges_replay_bit_for_bit() {
 
 /// The shipped case's comment offers the parallel-implicit scheme with
 /// IQN-ILS: taken at its word (only those two lines changed), it runs to the
-/// end. With Aitken instead — what the comment used to suggest — a step stalls
+/// end. With Aitken instead (the scheme's default acceleration) a step stalls
 /// (Aitken's one relaxation factor cannot damp the ± eigenvalue pair of the
 /// Jacobi iteration) and the error says what to use.
 #[test]

@@ -223,10 +223,10 @@ fn advance_is_pure() {
     assert_eq!(a.state, b.state);
 }
 
-/// Regression: the reused iteration matrix must stay valid while wheelsets spin (it
-/// is kept in world axes). Reference: Newton on a nearly linear system with a valid
-/// Jacobian converges in 2 iterations (one correction, one check); before the fix the
-/// count grew with the spin angle. Manchester at 30 m/s on linear creep, 300 steps.
+/// The reused iteration matrix stays valid while wheelsets spin (it is kept in
+/// world axes). Reference: Newton on a nearly linear system with a valid
+/// Jacobian converges in 2 iterations (one correction, one check); a matrix
+/// tied to the wheelsets' body axes would make the count grow with the spin angle. Manchester at 30 m/s on linear creep, 300 steps.
 #[test]
 fn newton_stays_fast_while_wheelsets_spin() {
     let mut v = common::manchester();

@@ -1037,8 +1037,9 @@ mod tests {
         );
     }
 
-    // A patch with semi-axes but no load used to exit 0 with the linear
-    // theory's −16 494 N of lateral force for an unloaded contact.
+    // A patch with semi-axes but no load is refused (exit 2): the linear
+    // theory would otherwise report −16 494 N of lateral force for an
+    // unloaded contact.
     #[test]
     fn a_patch_without_load_is_refused() {
         let dir = tempfile::tempdir().unwrap();
