@@ -428,8 +428,6 @@ impl Coupler {
         // data, its coupling data extrapolated.
         self.wv.resize(k * l, 0.0);
         self.wf.resize(k * l, 0.0);
-        self.wv.truncate(k * l);
-        self.wf.truncate(k * l);
         for step in self.wv.chunks_exact_mut(l.max(1)) {
             step.copy_from_slice(&self.values);
         }
@@ -437,7 +435,6 @@ impl Coupler {
             self.predictor.predict_window(&mut self.wv, l, n, k);
         }
         self.wmonitors.resize(k, vec![Vec::new(); self.nodes.len()]);
-        self.wmonitors.truncate(k);
         for iteration in 1..=self.max_iterations {
             // 1. Every stage advances under the current iterate.
             self.run_stages(bus, first, iteration, starts[0], k, init)?;

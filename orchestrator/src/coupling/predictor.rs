@@ -62,12 +62,16 @@ impl PredictorState {
         if self.kind == Predictor::Constant {
             return;
         }
-        let had_history = self.before_last.is_some();
-        let before: Vec<f64> = self.before_last.clone().unwrap_or_default();
+        // x_{n−1}, for the later steps of the window (a copy only for them:
+        // `predict` overwrites it with x_n).
+        let before = match &self.before_last {
+            Some(b) if steps > 1 => Some(b.clone()),
+            _ => None,
+        };
         self.predict(&mut window[..n]);
-        if !had_history {
+        let Some(before) = before else {
             return;
-        }
+        };
         for j in 1..steps {
             let factor = (j + 1) as f64;
             for i in 0..n {

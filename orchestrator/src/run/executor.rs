@@ -133,8 +133,9 @@ pub fn execute(
         let last = step + k - 1;
         match reports {
             Ok(reports) => {
+                // Every report of a window carries the window's iterations.
+                iterations += reports.first().map_or(0, |r| u64::from(r.iterations));
                 for (j, r) in reports.into_iter().enumerate() {
-                    iterations += u64::from(r.iterations) * u64::from(j == 0);
                     let row = StepRow {
                         step: step + j as u64,
                         time_s: (step + j as u64) as f64 * time_step_s,

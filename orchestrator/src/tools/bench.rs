@@ -337,6 +337,13 @@ impl CoupledCase {
     }
 }
 
+/// `--set KEY=VALUE` overrides of a benchmark's runs, from their text.
+pub(crate) fn overrides(set: &[String]) -> anyhow::Result<Vec<crate::run::case::Override>> {
+    set.iter()
+        .map(|s| s.parse().map_err(|e: String| anyhow::anyhow!(e)))
+        .collect()
+}
+
 /// The figures of a finished run that its `summary.json` holds.
 pub(crate) struct SummaryFigures {
     /// Simulated time / wall time of the loop.
@@ -611,15 +618,11 @@ fn coupled_case(
         (InProcess, "own", "in-process (own sessions)"),
         (InProcess, "shared", "in-process (shared session)"),
     ] {
-        let set = [
+        let set = overrides(&[
             format!("run.end_time_s={}", coupled.seconds),
             format!("placement.in_process_session=\"{session}\""),
             format!("placement.spin_wait_us={}", spin_wait.as_micros()),
-        ]
-        .iter()
-        .map(|s| s.parse())
-        .collect::<Result<Vec<crate::run::case::Override>, String>>()
-        .map_err(|e| anyhow::anyhow!(e))?;
+        ])?;
         let out_dir = dir.join(format!("case-{}-{session}", mode.name()));
         let reference_run = if mode == Spawned {
             echo_process

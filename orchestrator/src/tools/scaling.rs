@@ -205,18 +205,14 @@ pub fn run_scaling(args: ScalingArgs) -> anyhow::Result<()> {
             None
         };
         let path = written.as_ref().map_or(case.clone(), |w| w.0.clone());
-        let set = [
+        let set = super::bench::overrides(&[
             format!("run.end_time_s={}", args.seconds),
             format!(
                 "bridge.integration={}",
                 v.bridge_value().map_err(|e| anyhow::anyhow!(e))?
             ),
             format!("coupling.window_steps={}", v.window),
-        ]
-        .iter()
-        .map(|s| s.parse())
-        .collect::<Result<Vec<crate::run::case::Override>, String>>()
-        .map_err(|e| anyhow::anyhow!(e))?;
+        ])?;
         let out = dir.join(format!("variant-{i}"));
         let result = run(&RunOptions {
             placement: Some(args.placement),
