@@ -25,7 +25,8 @@ fn summary(out: &Path) -> serde_json::Value {
 /// Reference: determinism across placements. One node external (started
 /// from the printed command as `railbridge node …`), the other spawned:
 /// `timeseries.csv` byte-identical to the all-spawned run. The case's
-/// `placement.external` and `--external` do the same.
+/// `placement.external` and `--external` do the same, and so does the other
+/// node served directly in-process (`in_process_session = "direct"`).
 #[test]
 fn one_external_node_beside_spawned_ones_gives_the_same_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -42,9 +43,21 @@ fn one_external_node_beside_spawned_ones_gives_the_same_run() {
         ),
     )
     .unwrap();
-    for (case, extra, name) in [
-        (&plain, vec!["--external", "mass2"], "flag"),
-        (&in_case, vec![], "case"),
+    // The other node served directly by the orchestrator (in-process,
+    // no zenoh) while the external one is behind zenoh: the same again.
+    let direct = dir.path().join("direct.toml");
+    std::fs::write(
+        &direct,
+        std::fs::read_to_string(&plain).unwrap().replace(
+            "mode = \"spawned\"",
+            "mode = \"in-process\"\nin_process_session = \"direct\"\nexternal = [\"mass2\"]",
+        ),
+    )
+    .unwrap();
+    for (case, extra, name, placement) in [
+        (&plain, vec!["--external", "mass2"], "flag", "spawned"),
+        (&in_case, vec![], "case", "spawned"),
+        (&direct, vec![], "direct", "in-process"),
     ] {
         let out = dir.path().join(name);
         let run = ExternalRun::start(case, &out, &extra);
@@ -62,7 +75,11 @@ fn one_external_node_beside_spawned_ones_gives_the_same_run() {
         let got = std::fs::read(out.join("timeseries.csv")).unwrap();
         assert!(got == want, "{name}: external mass2 differs from spawned");
         let s = summary(&out);
-        assert_eq!(s["placement"], "spawned (external: mass2)", "{s}");
+        assert_eq!(
+            s["placement"],
+            format!("{placement} (external: mass2)"),
+            "{s}"
+        );
     }
 }
 

@@ -117,6 +117,21 @@ fn spawned_and_in_process_vehicle_bridge_runs_are_bit_identical() {
         ta == ts,
         "spawned and in-process (own sessions) timeseries.csv differ"
     );
+    // Served by the orchestrator itself (no zenoh, no encoding): the same
+    // numbers again.
+    let direct = dir.path().join("case-direct.toml");
+    let text = std::fs::read_to_string(&c).unwrap().replace(
+        "mode = \"in-process\"",
+        "mode = \"in-process\"\nin_process_session = \"direct\"",
+    );
+    std::fs::write(&direct, text).unwrap();
+    let d = dir.path().join("direct");
+    run_case_ok(&direct, &d, &[]);
+    let td = std::fs::read(d.join("timeseries.csv")).unwrap();
+    assert!(
+        ta == td,
+        "spawned and in-process (direct) timeseries.csv differ"
+    );
     let uz = column(&header, &format!("deck_uz_m@{}", SPAN_M / 2.0));
     assert!(
         rows.last().unwrap()[uz] < -1e-7,

@@ -1,16 +1,18 @@
 //! Placing nodes: spawned child processes, in-process threads, or external.
 //!
-//! Whatever the placement, nodes speak the same protocol over zenoh: spawned
+//! Whatever the placement, nodes answer the same protocol requests: spawned
 //! nodes are `railbridge node KIND …` child processes connected over loopback;
 //! in-process nodes are threads serving on the orchestrator's own session (or,
 //! with `in_process_session = "own"`, each on its own session connected to
-//! the orchestrator's); external nodes are started by someone else with the
-//! command the orchestrator prints.
+//! the orchestrator's), or, with `in_process_session = "direct"`, hosts the
+//! orchestrator calls itself, without zenoh ([`DirectNode`]); external nodes
+//! are started by someone else with the command the orchestrator prints.
 
 use crate::coupling::Bus;
 use crate::problems::NodeSpec;
 use crate::registry::Registry;
 use railbridge_schemas::auth::{self, RunSecret};
+use railbridge_schemas::host::Endpoint;
 use railbridge_schemas::ids::{NodeId, RunId};
 use railbridge_schemas::link::{self, LinkConfig, LinkError, Orchestra, ServeOptions, TlsFiles};
 use railbridge_schemas::node_to_orchestrator::Reply;
@@ -55,9 +57,11 @@ pub struct PlacementSection {
     #[serde(default = "default_node_timeout")]
     pub node_timeout_s: f64,
     /// In-process placement: the nodes serve on the orchestrator's session
-    /// (`shared`, the default: zenoh delivers locally, no TCP hop — the fast
-    /// path), or each opens its own zenoh session over loopback TCP (`own`:
-    /// the wire path of a spawned run, in one process).
+    /// (`shared`, the default: zenoh delivers locally, no TCP hop), or each
+    /// opens its own zenoh session over loopback TCP (`own`: the wire path of
+    /// a spawned run, in one process), or the orchestrator calls their hosts
+    /// itself (`direct`: no zenoh, no encoding, no authentication tags — the
+    /// fastest path; the requests and replies are the same values).
     #[serde(default)]
     pub in_process_session: InProcessSession,
     /// How long a waiting thread (the orchestrator for a reply, a node for its
@@ -77,6 +81,9 @@ pub enum InProcessSession {
     /// Nodes serve on the orchestrator's session (the default).
     #[default]
     Shared,
+    /// No session: the orchestrator hands each request to the node's host
+    /// and takes its reply, on its own thread ([`DirectNode`]).
+    Direct,
 }
 
 impl Default for PlacementSection {
@@ -115,7 +122,8 @@ pub enum PlacementMode {
     #[default]
     Spawned,
     /// Each node on its own thread, serving on the orchestrator's zenoh
-    /// session (or on its own, with `in_process_session = "own"`).
+    /// session (or on its own, with `in_process_session = "own"`), or served
+    /// by the orchestrator itself without zenoh (`in_process_session = "direct"`).
     InProcess,
     /// Wait for nodes started by someone else (`railbridge node …`).
     External,
@@ -544,27 +552,99 @@ fn is_stopped(_pid: u32) -> bool {
 #[cfg(not(target_os = "linux"))]
 fn set_parent_death_signal(_cmd: &mut std::process::Command) {}
 
-/// The [`Bus`] over zenoh: one query per request, the requests of one call in flight together.
-pub struct ZenohBus<'a> {
+/// An in-process node the orchestrator serves itself (`in_process_session =
+/// "direct"`): its host answers each request on the orchestrator's thread,
+/// with no transport between them. A panic of the node ends it, and it is
+/// named in the error, as a node whose thread or process died.
+pub struct DirectNode {
+    id: NodeId,
+    endpoint: Box<dyn Endpoint>,
+    /// Why the node is gone (it panicked), once it is.
+    lost: Option<String>,
+}
+
+impl DirectNode {
+    /// The node `id` of kind `kind`, made by `registry`.
+    pub fn make(registry: &Registry, kind: &str, id: NodeId) -> anyhow::Result<Self> {
+        let endpoint = registry
+            .kind(kind)
+            .ok_or_else(|| anyhow::anyhow!("unknown node kind `{kind}`"))?
+            .make(id.clone());
+        Ok(Self::new(id, endpoint))
+    }
+
+    /// Node `id` served by `endpoint`.
+    pub fn new(id: NodeId, endpoint: Box<dyn Endpoint>) -> Self {
+        Self {
+            id,
+            endpoint,
+            lost: None,
+        }
+    }
+
+    /// The node's reply to `request`, or [`LinkError::NodeLost`] if it
+    /// panicked (now or before).
+    pub fn handle(&mut self, request: &Request) -> Result<Reply, LinkError> {
+        if let Some(reason) = &self.lost {
+            return Err(LinkError::NodeLost {
+                node: self.id.clone(),
+                reason: reason.clone(),
+            });
+        }
+        let endpoint = &mut self.endpoint;
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| endpoint.handle(request))).map_err(
+            |panic| {
+                let what = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "no message".into());
+                let reason = format!("it panicked ({what})");
+                self.lost = Some(reason.clone());
+                LinkError::NodeLost {
+                    node: self.id.clone(),
+                    reason,
+                }
+            },
+        )
+    }
+}
+
+/// The [`Bus`] of a run: one zenoh query per request to a node behind zenoh
+/// (the requests of one call in flight together), a direct call for a
+/// [`DirectNode`] (made while the queries are in flight).
+pub struct NodeBus<'a> {
     /// The orchestrator's link.
     pub orchestra: &'a Orchestra,
     /// Node ids, by index.
     pub nodes: Vec<NodeId>,
+    /// The nodes served directly, by index (`None`: behind zenoh).
+    pub direct: &'a mut [Option<DirectNode>],
     /// How long a node may take to answer.
     pub timeout: Duration,
     /// Placed nodes, checked while waiting.
     pub placed: &'a mut Placed,
 }
 
-impl Bus for ZenohBus<'_> {
+impl Bus for NodeBus<'_> {
     fn exchange(&mut self, calls: &[(usize, Request)]) -> anyhow::Result<Vec<Reply>> {
         let mut pending = Vec::with_capacity(calls.len());
         for (i, req) in calls {
-            pending.push(self.orchestra.send(&self.nodes[*i], req)?);
+            if self.direct[*i].is_none() {
+                pending.push(self.orchestra.send(&self.nodes[*i], req)?);
+            }
         }
-        let mut replies = Vec::with_capacity(calls.len());
+        let mut replies: Vec<Option<Reply>> = Vec::with_capacity(calls.len());
+        for (i, req) in calls {
+            replies.push(match &mut self.direct[*i] {
+                Some(node) => Some(node.handle(req)?),
+                None => None,
+            });
+        }
         let placed = &mut *self.placed;
-        for p in pending {
+        let mut pending = pending.into_iter();
+        for slot in replies.iter_mut().filter(|r| r.is_none()) {
+            let p = pending.next().expect("one query per node behind zenoh");
             let reply = self
                 .orchestra
                 .receive(p, self.timeout, &mut || placed.check())
@@ -582,8 +662,65 @@ impl Bus for ZenohBus<'_> {
                     }
                     e => e,
                 })?;
-            replies.push(reply);
+            *slot = Some(reply);
         }
-        Ok(replies)
+        Ok(replies
+            .into_iter()
+            .map(|r| r.expect("every call answered"))
+            .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use railbridge_schemas::ids::RunId;
+    use railbridge_schemas::orchestrator_to_node::Command;
+
+    /// A node whose every answer is a panic.
+    struct Panicking(NodeId);
+
+    impl Endpoint for Panicking {
+        fn kind(&self) -> &str {
+            "panicking"
+        }
+        fn node_id(&self) -> &NodeId {
+            &self.0
+        }
+        fn run_id(&self) -> Option<&RunId> {
+            None
+        }
+        fn handle(&mut self, _: &Request) -> Reply {
+            panic!("the model's matrix is singular")
+        }
+        fn is_shut_down(&self) -> bool {
+            false
+        }
+    }
+
+    /// A direct node that panics is lost, named with the panic's message, on
+    /// that request and every later one: the orchestrator goes on to shut the
+    /// others down and write its files.
+    #[test]
+    fn a_direct_node_that_panics_is_lost_and_named() {
+        let id = NodeId::new("vehicle").unwrap();
+        let mut node = DirectNode::new(id.clone(), Box::new(Panicking(id)));
+        let request = Request {
+            step: 1,
+            iteration: 1,
+            time_s: 0.0,
+            command: Command::Shutdown,
+        };
+        let hook = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let first = node.handle(&request);
+        std::panic::set_hook(hook);
+        for e in [first.unwrap_err(), node.handle(&request).unwrap_err()] {
+            let text = e.to_string();
+            assert!(
+                text.contains("`vehicle`") && text.contains("the model's matrix is singular"),
+                "{text}"
+            );
+        }
     }
 }

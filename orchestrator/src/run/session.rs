@@ -4,7 +4,7 @@
 //! shutdown of every node whatever happened.
 
 use super::placement::{
-    InProcessSession, NodeLink, Placed, PlacementMode, PlacementSection, ZenohBus,
+    DirectNode, InProcessSession, NodeBus, NodeLink, Placed, PlacementMode, PlacementSection,
 };
 use crate::coupling::{Bus, NodeInfo};
 use crate::problems::NodeSpec;
@@ -22,6 +22,8 @@ use std::time::Duration;
 pub struct Session {
     orchestra: Orchestra,
     placed: Placed,
+    /// The nodes the orchestrator serves itself, by index (`None`: behind zenoh).
+    direct: Vec<Option<DirectNode>>,
     ids: Vec<NodeId>,
     timeout: Duration,
 }
@@ -33,6 +35,8 @@ impl Session {
     /// ones, and all with `mode = external`, are started by someone else from
     /// the printed commands) and waits until every node is up, at most
     /// `node_timeout_s`. Every request of the run is sealed with `secret`.
+    /// In-process nodes with `in_process_session = "direct"` are not placed
+    /// behind zenoh: the orchestrator serves them itself ([`DirectNode`]).
     pub fn open(
         registry: &Registry,
         run_id: &RunId,
@@ -76,10 +80,28 @@ impl Session {
         let shared = (mode == PlacementMode::InProcess
             && placement.in_process_session == InProcessSession::Shared)
             .then(|| orchestra.session());
+        let serve_directly = |n: &NodeSpec| {
+            mode == PlacementMode::InProcess
+                && placement.in_process_session == InProcessSession::Direct
+                && !external.contains(&n.id)
+        };
+        let direct = nodes
+            .iter()
+            .map(|n| {
+                serve_directly(n)
+                    .then(|| DirectNode::make(registry, &n.kind, n.id.clone()))
+                    .transpose()
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let behind_zenoh: Vec<NodeSpec> = nodes
+            .iter()
+            .filter(|n| !serve_directly(n))
+            .cloned()
+            .collect();
         let mut placed = Placed::start(
             registry,
             mode,
-            nodes,
+            &behind_zenoh,
             external,
             &NodeLink {
                 run: run_id,
@@ -91,8 +113,9 @@ impl Session {
             },
         )?;
         let ids: Vec<NodeId> = nodes.iter().map(|n| n.id.clone()).collect();
+        let waited: Vec<NodeId> = behind_zenoh.iter().map(|n| n.id.clone()).collect();
         orchestra
-            .wait_for_nodes(&ids, timeout, &mut || placed.check())
+            .wait_for_nodes(&waited, timeout, &mut || placed.check())
             .map_err(|e| match e {
                 LinkError::Timeout { node, waited_s }
                     if mode == PlacementMode::External || external.contains(&node) =>
@@ -111,16 +134,18 @@ impl Session {
         Ok(Self {
             orchestra,
             placed,
+            direct,
             ids,
             timeout,
         })
     }
 
     /// The bus to the nodes.
-    pub fn bus(&mut self) -> ZenohBus<'_> {
-        ZenohBus {
+    pub fn bus(&mut self) -> NodeBus<'_> {
+        NodeBus {
             orchestra: &self.orchestra,
             nodes: self.ids.clone(),
+            direct: &mut self.direct,
             timeout: self.timeout,
             placed: &mut self.placed,
         }
@@ -129,17 +154,15 @@ impl Session {
     /// Shuts every node down. After a failed run (`clean = false`) it does not
     /// wait for the replies. A node that leaves right after its shutdown reply
     /// (or is already gone) is not an error.
-    pub fn close(self, clean: bool) -> anyhow::Result<()> {
+    pub fn close(mut self, clean: bool) -> anyhow::Result<()> {
         let mut result = Ok(());
         let mut pending = Vec::new();
-        for id in &self.ids {
-            if !self.orchestra.is_lost(id) {
-                let req = Request {
-                    step: 0,
-                    iteration: 0,
-                    time_s: 0.0,
-                    command: Command::Shutdown,
-                };
+        let req = setup_request(Command::Shutdown);
+        for (id, direct) in self.ids.iter().zip(&mut self.direct) {
+            if let Some(node) = direct {
+                // A node that panicked is gone already: nothing to shut down.
+                let _ = node.handle(&req);
+            } else if !self.orchestra.is_lost(id) {
                 match self.orchestra.send(id, &req) {
                     Ok(p) => pending.push(p),
                     Err(e) => result = Err(e),

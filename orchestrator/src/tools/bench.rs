@@ -7,12 +7,14 @@
 //!   sent, then both replies awaited: the transport pattern of one
 //!   parallel-implicit iteration, with no protocol);
 //! - the wall time per coupling iteration of the two-mass oscillator in the
-//!   spawned and in-process placements, for both coupling schemes;
+//!   spawned and in-process placements (own sessions, the shared session,
+//!   and served directly by the orchestrator without zenoh), for both
+//!   coupling schemes;
 //! - the cost of TLS with mutual authentication per coupling iteration: the
 //!   spawned oscillator over plain TCP and over TLS, runs interleaved, as a
 //!   ratio (certificates made for the occasion);
 //! - a coupled case (`--case`, by default the paper's `cases/viaduct-gust.toml`
-//!   for `--case-seconds` simulated seconds) in the spawned and both
+//!   for `--case-seconds` simulated seconds) in the spawned and the three
 //!   in-process placements: its real-time factor (simulated time / wall time
 //!   of the loop), coupling iterations and round trips per step, and the wall
 //!   time per iteration and per round trip against the plain round trip.
@@ -461,6 +463,7 @@ fn link_bench(
                     (Spawned, "own", "spawned"),
                     (InProcess, "own", "in-process (own sessions)"),
                     (InProcess, "shared", "in-process (shared session)"),
+                    (InProcess, "direct", "in-process (direct)"),
                 ] {
                     let case_path = dir.join(format!("bench-{scheme}-{session_kind}.toml"));
                     std::fs::write(
@@ -617,6 +620,7 @@ fn coupled_case(
         (Spawned, "own", "spawned"),
         (InProcess, "own", "in-process (own sessions)"),
         (InProcess, "shared", "in-process (shared session)"),
+        (InProcess, "direct", "in-process (direct)"),
     ] {
         let set = overrides(&[
             format!("run.end_time_s={}", coupled.seconds),
