@@ -17,6 +17,7 @@
 //! | writes | `wheel_loads` | n_w × 2 × 6 ([`WheelLoad`]: left, right) |
 //! | writes | `rail_loads` | n_w × 2 × 9 ([`RailLoad`]: left, right) |
 //! | writes, if `jacobian = true` | `wheel_load_jacobian` | n_w × 2 × 18 ([`LoadJacobian`]) |
+//! | writes, if `load_jacobian = true` | `load_jacobian` | n_w × 30 × 25 ([`ContactParticipant::load_jacobian`]) |
 //!
 //! * `wheel_loads`: the force on the wheel and the moment on the wheelset
 //!   about its centre (moment of the contact force plus the spin moment M_z
@@ -34,6 +35,17 @@
 //!   ∂[force; moment on the wheelset]/∂[lateral, vertical, roll] of the
 //!   wheelset relative to the track (central differences, 1e-7 m / 1e-7 rad),
 //!   rows fx, fy, fz, mx, my, mz, row-major.
+//! * `load_jacobian`: per wheelset, the derivative of its 30 load values (its
+//!   two `wheel_loads` records, then its two `rail_loads` records) with
+//!   respect to its 25 kinematic values (its `wheelset_kinematics` record,
+//!   then its `track_kinematics` record), row-major, by forward differences
+//!   ([`ContactParticipant::load_jacobian`]): what the coupling's Jacobian
+//!   scheme (`acceleration = { kind = "jacobian" }`) takes Newton steps with.
+//!   It is evaluated at the first coupling iteration of the initialization
+//!   and of every `load_jacobian_every_steps`-th step (19 more evaluations
+//!   of each wheelset); at every other exchange the port is all zeros, which
+//!   means "not evaluated: the last one holds". The outputs stay a pure
+//!   function of the inputs and of the exchange's step and iteration.
 //!
 //! # Axes
 //!
@@ -62,6 +74,8 @@
 //! ```toml
 //! wheelsets = 4                     # n_w: records per port (the vehicle's wheelsets)
 //! jacobian = false                  # optional: also write `wheel_load_jacobian`
+//! load_jacobian = false             # optional: also write `load_jacobian`
+//! load_jacobian_every_steps = 1     # optional: evaluate it at the first iteration of every this many steps
 //! contact_damping_n_s_per_m = 0.0   # optional: c of N = C δ^{3/2} + c δ̇, N s/m
 //! traction_bound = "elliptic"       # optional: FASTSIM traction bound, "elliptic" or "parabolic"
 //! grid = { strips = 20, elements = 20 }  # optional: FASTSIM grid (1–2000 each)
@@ -168,16 +182,20 @@ use crate::wheel::{
     ContactModel, ContactParameters, ContactPoints, TrackSectionState, WheelLoads, WheelsetState,
 };
 use railbridge_schemas::node_to_orchestrator::{Interface, Outputs};
-use railbridge_schemas::participant::{Participant, ParticipantError, Setup};
-use railbridge_schemas::ports::Port;
+use railbridge_schemas::participant::{At, Participant, ParticipantError, Setup};
+use railbridge_schemas::ports::{Port, PortSpec};
 use railbridge_schemas::railway::monitor::{Monitor, Wheel};
 use railbridge_schemas::railway::{
-    self, LoadJacobian, RailLoad, TrackKinematics, WheelLoad, WheelsetKinematics,
+    self, LoadJacobian, RailLoad, Record, TrackKinematics, WheelLoad, WheelsetKinematics,
 };
 use serde::{Deserialize, Serialize};
 
 /// The node kind.
 pub const KIND: &str = "contact";
+
+fn one() -> u64 {
+    1
+}
 
 /// The contact node's parameters (see the module docs for a TOML example).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -188,6 +206,15 @@ pub struct ContactNodeConfig {
     /// Also write `wheel_load_jacobian` (default false).
     #[serde(default)]
     pub jacobian: bool,
+    /// Also write `load_jacobian`, ∂(loads)/∂(kinematics) of every
+    /// wheelset (default false; see [`ContactParticipant::load_jacobian`]).
+    #[serde(default)]
+    pub load_jacobian: bool,
+    /// Evaluate `load_jacobian` at the first coupling iteration of every
+    /// this many steps (and of the initialization); at every other exchange
+    /// the port is all zeros: "not evaluated, the last one holds" (default 1).
+    #[serde(default = "one")]
+    pub load_jacobian_every_steps: u64,
     /// Contact damping c of N = C δ^{3/2} + c δ̇, N s/m (default 0).
     #[serde(default)]
     pub contact_damping_n_s_per_m: f64,
@@ -251,6 +278,12 @@ impl ContactNodeConfig {
             return Err(ContactError::config(
                 "wheelsets",
                 "expected at least 1 wheelset",
+            ));
+        }
+        if self.load_jacobian_every_steps == 0 {
+            return Err(ContactError::config(
+                "load_jacobian_every_steps",
+                "expected at least 1 step",
             ));
         }
         let mut parameters = self.material.parameters(
@@ -394,8 +427,20 @@ pub struct ContactParticipant {
     model: ContactModel,
     wheelsets: usize,
     jacobian: bool,
+    load_jacobian: bool,
+    load_jacobian_every_steps: u64,
     irregularities: Option<TrackIrregularities>,
 }
+
+/// The columns of a wheelset's `load_jacobian` block the loads depend on:
+/// every value of the wheelset's kinematics and, of the track's, the lateral
+/// and vertical displacement, the roll and their rates (the contact neglects
+/// the rest of the section's motion: [`TrackSectionState::from_world`]).
+/// The other columns are zero.
+const LOAD_JACOBIAN_INPUTS: [usize; 19] = [
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, // wheelset: x, q, v, ω
+    14, 15, 16, 20, 21, 22, // track: u_y, u_z, θ_x, v_y, v_z, ω_x
+];
 
 impl ContactParticipant {
     /// The contact model.
@@ -403,8 +448,14 @@ impl ContactParticipant {
         &self.model
     }
 
-    /// The loads (and monitors) of one exchange.
-    fn outputs(&self, inputs: &[Port]) -> Result<Outputs, ParticipantError> {
+    /// Whether the exchange `at` evaluates `load_jacobian` (module docs).
+    fn evaluates_load_jacobian(&self, at: At) -> bool {
+        at.iteration <= 1 && at.step.is_multiple_of(self.load_jacobian_every_steps)
+    }
+
+    /// The loads (and monitors) of one exchange; `load_jacobian` evaluated
+    /// if `derivative` (else all zeros).
+    fn outputs(&self, inputs: &[Port], derivative: bool) -> Result<Outputs, ParticipantError> {
         let n = self.wheelsets;
         let layout = |e: railway::LayoutError| ParticipantError::new(e.to_string());
         let ws = railway::read::<WheelsetKinematics>(inputs, railway::WHEELSET_KINEMATICS, n)
@@ -424,10 +475,7 @@ impl ContactParticipant {
             let state = WheelsetState::from_world(wk).map_err(name)?;
             let track = TrackSectionState::from_world(tk);
             // The rails under the wheelset, moved by the irregularities at its x.
-            let rails = self
-                .irregularities
-                .as_ref()
-                .map(|irr| irr.at(wk.position_m[0]));
+            let rails = self.rails_at(wk);
             let loads = if self.jacobian {
                 let (l, j) = match &rails {
                     Some(r) => self
@@ -473,7 +521,96 @@ impl ContactParticipant {
         if self.jacobian {
             outputs.push(Port::new(railway::WHEEL_LOAD_JACOBIAN, railway::pack(&jac)));
         }
+        if self.load_jacobian {
+            let len = n * railway::LOAD_JACOBIAN_ROWS * railway::LOAD_JACOBIAN_COLUMNS;
+            let mut values = Vec::with_capacity(len);
+            for (i, (wk, tk)) in ws.iter().zip(&tr).enumerate().filter(|_| derivative) {
+                self.load_jacobian(wk, tk, &mut values).map_err(|e| {
+                    ParticipantError::new(format!(
+                        "wheelset {} (of {n}), load_jacobian: {e}",
+                        i + 1
+                    ))
+                })?;
+            }
+            values.resize(len, 0.0);
+            outputs.push(Port::new(railway::LOAD_JACOBIAN, values));
+        }
         Ok(Outputs { outputs, monitors })
+    }
+
+    /// The rails under a wheelset, moved by the irregularities at its x.
+    fn rails_at(&self, wk: &WheelsetKinematics) -> Option<crate::irregularity::RailOffsets> {
+        self.irregularities
+            .as_ref()
+            .map(|irr| irr.at(wk.position_m[0]))
+    }
+
+    /// One wheelset's block of the output ports, in the rows of
+    /// `load_jacobian`: its two wheel loads, then its two rail loads.
+    fn block(
+        &self,
+        wk: &WheelsetKinematics,
+        tk: &TrackKinematics,
+        out: &mut Vec<f64>,
+    ) -> Result<(), ContactError> {
+        let state = WheelsetState::from_world(wk)?;
+        let track = TrackSectionState::from_world(tk);
+        let loads = match &self.rails_at(wk) {
+            Some(r) => self.model.evaluate_on_rails(&state, &track, r),
+            None => self.model.evaluate(&state, &track),
+        }?;
+        let records = loads.map(|l| port_records(&l, wk.position_m[0]));
+        records.iter().for_each(|(w, _)| w.write(out));
+        records.iter().for_each(|(_, r)| r.write(out));
+        Ok(())
+    }
+
+    /// Appends one wheelset's block of `load_jacobian`: ∂(its wheel and rail
+    /// loads, [`railway::LOAD_JACOBIAN_ROWS`])/∂(its wheelset and track
+    /// kinematics, [`railway::LOAD_JACOBIAN_COLUMNS`]), row-major, by
+    /// forward differences of the loads on each input value the loads depend
+    /// on ([`LOAD_JACOBIAN_INPUTS`]; the others' columns are zero), with a
+    /// step of 1e-7 × max(1, |value|) (backward where the forward point is
+    /// outside the model, e.g. off the geometry table). The quaternion's
+    /// columns are those of its raw components (the node normalizes it).
+    pub fn load_jacobian(
+        &self,
+        wk: &WheelsetKinematics,
+        tk: &TrackKinematics,
+        out: &mut Vec<f64>,
+    ) -> Result<(), ContactError> {
+        const ROWS: usize = railway::LOAD_JACOBIAN_ROWS;
+        const COLUMNS: usize = railway::LOAD_JACOBIAN_COLUMNS;
+        let mut input = Vec::with_capacity(COLUMNS);
+        wk.write(&mut input);
+        tk.write(&mut input);
+        let evaluate = |v: &[f64], out: &mut Vec<f64>| {
+            let (w, t) = v.split_at(WheelsetKinematics::LEN);
+            self.block(&WheelsetKinematics::read(w), &TrackKinematics::read(t), out)
+        };
+        let mut base = Vec::with_capacity(ROWS);
+        evaluate(&input, &mut base)?;
+        let start = out.len();
+        out.resize(start + ROWS * COLUMNS, 0.0);
+        let mut moved = Vec::with_capacity(ROWS);
+        for &j in &LOAD_JACOBIAN_INPUTS {
+            let h = 1e-7 * input[j].abs().max(1.0);
+            let value = input[j];
+            let mut step = h;
+            input[j] = value + h;
+            moved.clear();
+            if evaluate(&input, &mut moved).is_err() {
+                step = -h;
+                input[j] = value - h;
+                moved.clear();
+                evaluate(&input, &mut moved)?;
+            }
+            input[j] = value;
+            for (i, (m, b)) in moved.iter().zip(&base).enumerate() {
+                out[start + i * COLUMNS + j] = (m - b) / step;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -511,6 +648,8 @@ impl Participant for ContactParticipant {
             model: config.build_model().map_err(participant_error)?,
             wheelsets: config.wheelsets,
             jacobian: config.jacobian,
+            load_jacobian: config.load_jacobian,
+            load_jacobian_every_steps: config.load_jacobian_every_steps,
             irregularities,
         })
     }
@@ -527,6 +666,15 @@ impl Participant for ContactParticipant {
                 2 * n,
             ));
         }
+        if self.load_jacobian {
+            outputs.push(PortSpec {
+                name: railway::LOAD_JACOBIAN.into(),
+                len: u32::try_from(
+                    n * railway::LOAD_JACOBIAN_ROWS * railway::LOAD_JACOBIAN_COLUMNS,
+                )
+                .expect("port length fits in u32"),
+            });
+        }
         Interface {
             inputs: vec![
                 railway::spec::<WheelsetKinematics>(railway::WHEELSET_KINEMATICS, n),
@@ -537,10 +685,12 @@ impl Participant for ContactParticipant {
         }
     }
 
+    /// The loads of the kinematics at t₀ (`load_jacobian` evaluated).
     fn initialize(&self, inputs: &[Port]) -> Result<((), Outputs), ParticipantError> {
-        Ok(((), self.outputs(inputs)?))
+        Ok(((), self.outputs(inputs, true)?))
     }
 
+    /// The loads of the kinematics at t_{n+1} (`load_jacobian` evaluated).
     fn advance(
         &self,
         _committed: &(),
@@ -548,6 +698,25 @@ impl Participant for ContactParticipant {
         inputs: &[Port],
         _trial: &mut (),
     ) -> Result<Outputs, ParticipantError> {
-        self.outputs(inputs)
+        self.outputs(inputs, true)
+    }
+
+    /// As [`Participant::initialize`], `load_jacobian` evaluated at the
+    /// first iteration only.
+    fn initialize_at(&self, at: At, inputs: &[Port]) -> Result<((), Outputs), ParticipantError> {
+        Ok(((), self.outputs(inputs, self.evaluates_load_jacobian(at))?))
+    }
+
+    /// As [`Participant::advance`], `load_jacobian` evaluated at the first
+    /// iteration of every `load_jacobian_every_steps` steps only.
+    fn advance_at(
+        &self,
+        at: At,
+        _committed: &(),
+        _t_n: f64,
+        inputs: &[Port],
+        _trial: &mut (),
+    ) -> Result<Outputs, ParticipantError> {
+        self.outputs(inputs, self.evaluates_load_jacobian(at))
     }
 }

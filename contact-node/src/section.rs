@@ -109,6 +109,8 @@ impl ContactSection {
         Ok(ContactNodeConfig {
             wheelsets,
             jacobian: self.jacobian,
+            load_jacobian: false,
+            load_jacobian_every_steps: 1,
             contact_damping_n_s_per_m: self.contact_damping_n_s_per_m,
             traction_bound: self.traction_bound,
             grid: self.grid,

@@ -507,3 +507,116 @@ fn bad_ports_derailment_and_standstill_are_named() {
     // After all these failures the node still answers.
     node.advance(1, &good).unwrap();
 }
+
+// Reference: differences of the node's own `wheel_loads` and `rail_loads`
+// through the protocol (a node without the derivative). The same forward
+// differences (step 1e-7 × max(1, |value|)) give every entry of
+// `load_jacobian` to 1e-9 of the largest entry of its column; central
+// differences with twice the step, the derivative itself, to 1e-3 of it
+// (off the geometry table's rows: the table is interpolated linearly between
+// rows, so the derivative jumps at a row). The columns of the track values
+// the contact neglects are zero.
+// The port is evaluated at the first iteration of every
+// `load_jacobian_every_steps`-th step only (zeros otherwise), and the loads
+// do not depend on whether it is.
+#[test]
+fn the_load_jacobian_is_the_derivative_of_the_loads_and_comes_when_asked() {
+    const ROWS: usize = railway::LOAD_JACOBIAN_ROWS;
+    const COLUMNS: usize = railway::LOAD_JACOBIAN_COLUMNS;
+    let plain = config(2, false);
+    let mut cfg = plain.clone();
+    cfg.load_jacobian = true;
+    cfg.load_jacobian_every_steps = 2;
+    let mut inputs = general_ports(&cfg, 0.0);
+    // Off the table's rows (the test poses sit on some, where the derivative
+    // jumps): 37 µm to the left.
+    let poses = inputs
+        .iter_mut()
+        .find(|p| p.name == railway::WHEELSET_KINEMATICS)
+        .unwrap();
+    poses.values[1] += 37e-6;
+    poses.values[13 + 1] += 37e-6;
+    let mut h = started(&cfg, &inputs);
+    let zeros = |o: &Outputs| port(o, railway::LOAD_JACOBIAN).iter().all(|v| *v == 0.0);
+    let step1 = h.advance(1, &inputs).unwrap();
+    assert!(zeros(&step1), "step 1 is no multiple of 2");
+    let step2 = h.advance(2, &inputs).unwrap();
+    assert_eq!(
+        port(&step2, railway::LOAD_JACOBIAN).len(),
+        2 * ROWS * COLUMNS
+    );
+    assert!(!zeros(&step2), "step 2, iteration 1: evaluated");
+    let again = h.advance(2, &inputs).unwrap();
+    assert!(zeros(&again), "step 2, iteration 2: not evaluated");
+    for o in [&step1, &again] {
+        assert_eq!(
+            port(o, railway::WHEEL_LOADS),
+            port(&step2, railway::WHEEL_LOADS)
+        );
+        assert_eq!(
+            port(o, railway::RAIL_LOADS),
+            port(&step2, railway::RAIL_LOADS)
+        );
+    }
+    let jacobian = port(&step2, railway::LOAD_JACOBIAN).to_vec();
+    let mut reference = started(&plain, &inputs);
+    let mut loads = |values: &[Port]| {
+        let o = reference.advance(1, values).unwrap();
+        (
+            port(&o, railway::WHEEL_LOADS).to_vec(),
+            port(&o, railway::RAIL_LOADS).to_vec(),
+        )
+    };
+    let neglected = [13, 17, 18, 19, 23, 24];
+    for w in 0..2 {
+        for c in 0..COLUMNS {
+            let (name, index) = if c < 13 {
+                (railway::WHEELSET_KINEMATICS, w * 13 + c)
+            } else {
+                (railway::TRACK_KINEMATICS, w * 12 + c - 13)
+            };
+            let moved = |delta: f64| {
+                let mut v = inputs.clone();
+                let p = v.iter_mut().find(|p| p.name == name).unwrap();
+                p.values[index] += delta;
+                v
+            };
+            let value = ports::find(&inputs, name).unwrap().values[index];
+            let mut difference = |a: f64, b: f64| {
+                let (wa, ra) = loads(&moved(a));
+                let (wb, rb) = loads(&moved(b));
+                wa[w * 12..(w + 1) * 12]
+                    .iter()
+                    .zip(&wb[w * 12..(w + 1) * 12])
+                    .chain(
+                        ra[w * 18..(w + 1) * 18]
+                            .iter()
+                            .zip(&rb[w * 18..(w + 1) * 18]),
+                    )
+                    .map(|(p, m)| (p - m) / (a - b))
+                    .collect::<Vec<f64>>()
+            };
+            let h = 1e-7 * value.abs().max(1.0);
+            let forward = difference(h, 0.0);
+            let central = difference(2.0 * h, -2.0 * h);
+            let got: Vec<f64> = (0..ROWS)
+                .map(|i| jacobian[w * ROWS * COLUMNS + i * COLUMNS + c])
+                .collect();
+            if neglected.contains(&c) {
+                assert!(got.iter().all(|v| *v == 0.0), "column {c}: {got:?}");
+                continue;
+            }
+            let largest = central.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, ((g, f), r)) in got.iter().zip(&forward).zip(&central).enumerate() {
+                assert!(
+                    (g - f).abs() <= 1e-9 * largest + 1e-9,
+                    "wheelset {w}, row {i}, column {c}: {g} against the forward difference {f}"
+                );
+                assert!(
+                    (g - r).abs() <= 1e-3 * largest + 1e-6,
+                    "wheelset {w}, row {i}, column {c}: {g} against {r} (largest {largest})"
+                );
+            }
+        }
+    }
+}

@@ -14,7 +14,7 @@ use crate::hht::Hht;
 use crate::ids::{NodeId, RunId};
 use crate::node_to_orchestrator::{self as n2o, Failure, Outputs, Reply};
 use crate::orchestrator_to_node::{Command, Exchange, Request};
-use crate::participant::{Participant, Setup};
+use crate::participant::{At, Participant, Setup};
 
 /// Anything that answers protocol requests: a [`Host`], or a remote node
 /// behind a transport. Object safe, so one table of node kinds can make any
@@ -201,8 +201,12 @@ impl<P: Participant> Host<P> {
             let from = if j == 0 { committed } else { &before[j - 1] };
             let last = j + 1 == steps.len();
             let to = if last { &mut buffer } else { &mut after[0] };
+            let at = At {
+                step: step + j as u64,
+                iteration: request.iteration,
+            };
             let result = participant
-                .advance(from, t, &ex.inputs, to)
+                .advance_at(at, from, t, &ex.inputs, to)
                 .and_then(|out| {
                     if !last {
                         participant.commit(to)?;
@@ -303,7 +307,13 @@ impl<P: Participant> Host<P> {
                 }
                 let (state, out) = self
                     .participant_ref()?
-                    .initialize(&ex.inputs)
+                    .initialize_at(
+                        At {
+                            step: 0,
+                            iteration: request.iteration,
+                        },
+                        &ex.inputs,
+                    )
                     .map_err(|e| e.0)?;
                 self.trial = Some(state);
                 self.trial_first = 0;

@@ -52,6 +52,20 @@ impl Setup {
     }
 }
 
+/// Which exchange a call serves: the request's step (of a window: the
+/// window's first step + j for its j-th step) and coupling iteration (1 for
+/// the first of a step). What a participant may compute *besides* the
+/// physics, such as a derivative wanted only at the first iteration of a
+/// step; the outputs remain a pure function of the committed state, the
+/// inputs and this.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct At {
+    /// Step (0: the initialization).
+    pub step: u64,
+    /// Coupling iteration within the step (1-based).
+    pub iteration: u32,
+}
+
 /// An error of a participant, in its own words. The host adds run, node, step and time.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -116,6 +130,29 @@ pub trait Participant: Sized + Send + 'static {
         inputs: &[Port],
         trial: &mut Self::State,
     ) -> Result<Outputs, ParticipantError>;
+
+    /// [`Participant::initialize`] for the exchange `at` (the default ignores it).
+    fn initialize_at(
+        &self,
+        at: At,
+        inputs: &[Port],
+    ) -> Result<(Self::State, Outputs), ParticipantError> {
+        let _ = at;
+        self.initialize(inputs)
+    }
+
+    /// [`Participant::advance`] for the exchange `at` (the default ignores it).
+    fn advance_at(
+        &self,
+        at: At,
+        committed: &Self::State,
+        t_n: f64,
+        inputs: &[Port],
+        trial: &mut Self::State,
+    ) -> Result<Outputs, ParticipantError> {
+        let _ = at;
+        self.advance(committed, t_n, inputs, trial)
+    }
 
     /// Finishes a converged trial before it becomes the committed state, for
     /// work only a converged step needs (default: nothing). A function of the

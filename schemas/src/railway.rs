@@ -14,6 +14,7 @@
 //! | [`WHEEL_LOADS`] | contact → vehicle | 2 × 6 (left, right) | [`WheelLoad`] |
 //! | [`RAIL_LOADS`] | contact → bridge | 2 × 9 (left, right) | [`RailLoad`] |
 //! | [`WHEEL_LOAD_JACOBIAN`] | contact → (accelerators) | 2 × 18 | [`LoadJacobian`] |
+//! | [`LOAD_JACOBIAN`] | contact → (the coupling's Jacobian scheme) | 30 × 25 | ∂(loads)/∂(kinematics), row-major |
 //!
 //! The port values of one exchange are the records of wheelset 0, then 1, …,
 //! each record's fields in the order of its struct (for the two-wheel ports:
@@ -36,6 +37,18 @@ pub const RAIL_LOADS: &str = "rail_loads";
 /// Derivatives of each wheel's load with respect to the relative displacement
 /// (optional output of the contact node).
 pub const WHEEL_LOAD_JACOBIAN: &str = "wheel_load_jacobian";
+/// Derivatives of each wheelset's loads (its records of [`WHEEL_LOADS`] and
+/// [`RAIL_LOADS`]) with respect to its kinematics (its records of
+/// [`WHEELSET_KINEMATICS`] and [`TRACK_KINEMATICS`]) — an optional output of
+/// the contact node, for the Jacobian-informed coupling: per wheelset a
+/// [`LOAD_JACOBIAN_ROWS`] × [`LOAD_JACOBIAN_COLUMNS`] block, row-major.
+pub const LOAD_JACOBIAN: &str = "load_jacobian";
+/// Rows of a wheelset's block of [`LOAD_JACOBIAN`]: its two [`WheelLoad`]s
+/// (left, right), then its two [`RailLoad`]s.
+pub const LOAD_JACOBIAN_ROWS: usize = 2 * WheelLoad::LEN + 2 * RailLoad::LEN;
+/// Columns of a wheelset's block of [`LOAD_JACOBIAN`]: its
+/// [`WheelsetKinematics`], then its [`TrackKinematics`].
+pub const LOAD_JACOBIAN_COLUMNS: usize = WheelsetKinematics::LEN + TrackKinematics::LEN;
 
 /// A record of a railway port: a fixed number of `f64` in a fixed order.
 pub trait Record: Sized {

@@ -90,6 +90,8 @@ pub fn node_config(wheelsets: usize, jacobian: bool, table: TableSettings) -> Co
     ContactNodeConfig {
         wheelsets,
         jacobian,
+        load_jacobian: false,
+        load_jacobian_every_steps: 1,
         contact_damping_n_s_per_m: 0.0,
         traction_bound: TractionBound::Elliptic,
         grid: GridConfig::default(),

@@ -12,11 +12,32 @@
 //!
 //! Implementations: [`super::relaxation::ConstantRelaxation`] (none and
 //! constant), [`super::aitken::Aitken`], [`super::iqn_ils::IqnIls`],
-//! [`super::iqn_imvj::IqnImvj`]; each is named by one arm of
+//! [`super::iqn_imvj::IqnImvj`], [`super::jacobian::JacobianNewton`]
+//! (which also reads the other ports: [`Accelerator::bind`],
+//! [`Accelerator::observe`]); each is named by one arm of
 //! [`super::settings::Acceleration`].
+
+use super::NodeInfo;
+use super::layout::PortLayout;
 
 /// Forms the next iterate of the coupling data (module docs).
 pub trait Accelerator: Send {
+    /// Learns where things are, once, before the first step: the layout of
+    /// every port's values and the nodes (the default needs nothing). An
+    /// error says why this accelerator cannot serve these nodes.
+    fn bind(&mut self, layout: &PortLayout, nodes: &[NodeInfo]) -> Result<(), String> {
+        let _ = (layout, nodes);
+        Ok(())
+    }
+
+    /// This iteration's values of every port (the layout's whole vector:
+    /// the outputs x̃ for the coupling data, the fresh values of the others),
+    /// given before each [`Accelerator::next`] of a step by step run (the
+    /// default ignores them).
+    fn observe(&mut self, values: &[f64]) {
+        let _ = values;
+    }
+
     /// A step (or the initialization) begins: `scale` holds one factor per
     /// value of the coupling data.
     fn start_step(&mut self, scale: &[f64]);

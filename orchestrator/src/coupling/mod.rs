@@ -61,6 +61,7 @@ pub mod accelerator;
 pub mod aitken;
 pub mod iqn_ils;
 pub mod iqn_imvj;
+pub mod jacobian;
 pub mod layout;
 pub mod measures;
 pub mod predictor;
@@ -314,6 +315,10 @@ impl Coupler {
                     .collect()
             })
             .collect();
+        let mut accelerator = accelerator;
+        accelerator
+            .bind(&layout, &nodes)
+            .map_err(CouplingError::Interface)?;
         let n = layout.len();
         Ok(Self {
             wmonitors: vec![vec![Vec::new(); nodes.len()]],
@@ -468,6 +473,7 @@ impl Coupler {
                 return self.accept(first, starts, iteration, converged, residual);
             }
             if k == 1 {
+                self.accelerator.observe(&self.wf[..l]);
                 self.accelerator
                     .next(&mut self.wv[..n], &self.wf[..n], &self.residual);
             } else {

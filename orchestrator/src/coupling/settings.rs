@@ -152,6 +152,23 @@ pub enum Acceleration {
         #[serde(default = "default_iqn_filter")]
         filter: f64,
     },
+    /// Newton steps with the derivative a node returns of its coupling
+    /// outputs (port `load_jacobian`) and a secant model of the rest of the
+    /// loop (see [`super::jacobian`]).
+    Jacobian {
+        /// ω of the very first iteration, before any secant pair exists.
+        initial_relaxation: f64,
+        /// Converged steps whose secant pairs are kept (default 20).
+        #[serde(default = "default_jacobian_reuse_steps")]
+        reuse_steps: usize,
+        /// QR filter, as for IQN-ILS (default 1e-2).
+        #[serde(default = "default_iqn_filter")]
+        filter: f64,
+        /// The writer evaluates the Jacobian at the first iteration of every
+        /// this many steps (default 10); the last one holds in between.
+        #[serde(default = "default_jacobian_every_steps")]
+        every_steps: u64,
+    },
 }
 
 /// [`Acceleration`] tagged by its table's key instead of `kind`: serde reads
@@ -180,13 +197,23 @@ enum ByKey {
         #[serde(default = "default_iqn_filter")]
         filter: f64,
     },
+    Jacobian {
+        initial_relaxation: f64,
+        #[serde(default = "default_jacobian_reuse_steps")]
+        reuse_steps: usize,
+        #[serde(default = "default_iqn_filter")]
+        filter: f64,
+        #[serde(default = "default_jacobian_every_steps")]
+        every_steps: u64,
+    },
 }
 
 impl TryFrom<toml::Table> for Acceleration {
     type Error = ParamError;
 
     fn try_from(mut table: toml::Table) -> Result<Self, ParamError> {
-        const KINDS: &str = "\"none\", \"constant\", \"aitken\", \"iqn-ils\" or \"iqn-imvj\"";
+        const KINDS: &str =
+            "\"none\", \"constant\", \"aitken\", \"iqn-ils\", \"iqn-imvj\" or \"jacobian\"";
         let kind = match table.remove("kind") {
             Some(toml::Value::String(kind)) => kind,
             Some(other) => {
@@ -233,12 +260,29 @@ impl TryFrom<toml::Table> for Acceleration {
                 initial_relaxation,
                 filter,
             },
+            ByKey::Jacobian {
+                initial_relaxation,
+                reuse_steps,
+                filter,
+                every_steps,
+            } => Self::Jacobian {
+                initial_relaxation,
+                reuse_steps,
+                filter,
+                every_steps,
+            },
         })
     }
 }
 
 fn default_reuse_steps() -> usize {
     8
+}
+fn default_jacobian_reuse_steps() -> usize {
+    20
+}
+fn default_jacobian_every_steps() -> u64 {
+    10
 }
 fn default_iqn_filter() -> f64 {
     1e-2
@@ -301,6 +345,16 @@ impl Acceleration {
                 initial_relaxation,
                 filter,
             } => Box::new(super::iqn_imvj::IqnImvj::new(initial_relaxation, filter)),
+            Self::Jacobian {
+                initial_relaxation,
+                reuse_steps,
+                filter,
+                ..
+            } => Box::new(super::jacobian::JacobianNewton::new(
+                initial_relaxation,
+                reuse_steps,
+                filter,
+            )),
         }
     }
 
@@ -323,7 +377,16 @@ impl Acceleration {
                 initial_relaxation,
                 reuse_steps,
                 filter,
+            }
+            | Self::Jacobian {
+                initial_relaxation,
+                reuse_steps,
+                filter,
+                ..
             } => {
+                if let Self::Jacobian { every_steps: 0, .. } = self {
+                    return Err(ParamError::key("every_steps", "expected at least 1 step"));
+                }
                 relaxation_in_unit_interval("initial_relaxation", initial_relaxation)?;
                 qr_filter_in_unit_interval(filter)?;
                 if reuse_steps > MAX_REUSE_STEPS {
@@ -370,6 +433,16 @@ impl CouplingSection {
                     format!("expected a positive tolerance, got {t}"),
                 ));
             }
+        }
+        if self.window_steps > 1 && matches!(self.acceleration, Acceleration::Jacobian { .. }) {
+            return Err(ParamError::key(
+                "window_steps",
+                format!(
+                    "acceleration kind \"jacobian\" takes Newton steps step by step: expected \
+                     window_steps = 1, got {}",
+                    self.window_steps
+                ),
+            ));
         }
         self.acceleration
             .check()

@@ -72,6 +72,11 @@ pub struct PlanContext<'a> {
     pub hht: Hht,
     /// Reads the files the sections name.
     pub files: &'a dyn FileReader,
+    /// The coupling takes Newton steps with the Jacobian port
+    /// ([`crate::coupling::jacobian::JACOBIAN_PORT`], `acceleration = { kind =
+    /// "jacobian" }`), evaluated every this many steps: the node that can
+    /// write it is told to.
+    pub load_jacobian: Option<u64>,
 }
 
 /// A coupled problem (module docs).

@@ -180,6 +180,10 @@ impl Problem for VehicleBridge {
         let mut contact: ContactNodeConfig = contact_section
             .resolve(ctx.files, n_w)
             .map_err(|e| e.within("contact"))?;
+        if let Some(every) = ctx.load_jacobian {
+            contact.load_jacobian = true;
+            contact.load_jacobian_every_steps = every;
+        }
         let mut bridge = bridge;
         let track: Option<TrackConfig> = if sections.contains_key("track") {
             Some(section(sections, "track")?)

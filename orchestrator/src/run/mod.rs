@@ -140,6 +140,12 @@ pub fn plan(registry: &Registry, case: &Case, case_path: &Path) -> Result<Plan, 
         time_step_s: case.run.time_step_s,
         hht,
         files: &files,
+        load_jacobian: match case.coupling.acceleration {
+            crate::coupling::settings::Acceleration::Jacobian { every_steps, .. } => {
+                Some(every_steps)
+            }
+            _ => None,
+        },
     };
     let plan = problem
         .plan(&ctx, &case.sections)
