@@ -133,6 +133,44 @@ fn resume_after_sigkill_at_three_steps_of_the_viaduct_case_is_byte_identical() {
     );
 }
 
+/// Runs `case` in-process with `extra` uninterrupted into `full`, and again
+/// into `out` with a checkpoint every `every_s` seconds, killed after 70
+/// rows and resumed to the end; returns (uninterrupted, resumed)
+/// `timeseries.csv` and the two directories.
+fn killed_and_resumed(
+    dir: &std::path::Path,
+    case: &std::path::Path,
+    extra: &[&str],
+    every_s: &str,
+) -> (Vec<u8>, Vec<u8>, std::path::PathBuf, std::path::PathBuf) {
+    let full = dir.join("full");
+    run_case_ok(
+        case,
+        &full,
+        &[&["--placement", "in-process"][..], extra].concat(),
+    );
+    let reference = std::fs::read(full.join("timeseries.csv")).unwrap();
+    let out = dir.join("out");
+    let (case_s, out_s) = (case.to_str().unwrap(), out.to_str().unwrap());
+    let first = [
+        &[
+            "run",
+            case_s,
+            "--out",
+            out_s,
+            "--placement",
+            "in-process",
+            "--checkpoint-every-s",
+            every_s,
+        ][..],
+        extra,
+    ]
+    .concat();
+    kill_after_rows(&first, &out, 70);
+    let got = resume_to_the_end(&out);
+    (reference, got, full, out)
+}
+
 /// Waveform iteration with checkpoints: windows of three steps, a
 /// checkpoint every 20 steps — taken at the end of the window that reaches
 /// a multiple of 20 (step 21, 42, 60, …). Killed once and resumed, the run is
@@ -142,30 +180,12 @@ fn resume_after_sigkill_at_three_steps_of_the_viaduct_case_is_byte_identical() {
 fn a_run_in_windows_resumes_byte_identical_from_a_window_end() {
     let dir = tempfile::tempdir().unwrap();
     let case = viaduct_case(dir.path(), 0.15);
-    let window = ["--set", "coupling.window_steps=3"];
-    let full = dir.path().join("full");
-    run_case_ok(
+    let (reference, got, full, out) = killed_and_resumed(
+        dir.path(),
         &case,
-        &full,
-        &[&["--placement", "in-process"][..], &window[..]].concat(),
-    );
-    let reference = std::fs::read(full.join("timeseries.csv")).unwrap();
-    let out = dir.path().join("out");
-    let (case_s, out_s) = (case.to_str().unwrap(), out.to_str().unwrap());
-    let first = [
-        "run",
-        case_s,
-        "--out",
-        out_s,
-        "--placement",
-        "in-process",
-        "--checkpoint-every-s",
+        &["--set", "coupling.window_steps=3"],
         "0.02",
-        window[0],
-        window[1],
-    ];
-    kill_after_rows(&first, &out, 70);
-    let got = resume_to_the_end(&out);
+    );
     assert!(
         got == reference,
         "timeseries.csv differs from the uninterrupted run"
@@ -192,6 +212,35 @@ fn a_run_in_windows_resumes_byte_identical_from_a_window_end() {
     assert!(
         (mean * 150.0 + init - total).abs() < 1e-6 * total,
         "mean {mean} per step over 150 steps and {init} initial iterations make {total}"
+    );
+}
+
+/// The Jacobian scheme with checkpoints: its secant pairs and its last J_C
+/// travel in the checkpoint. A checkpoint every 13 steps (no multiple of the
+/// 10 steps between the contact's derivatives, so the step after a resume
+/// runs on a J_C from before it): killed once and resumed, the run is
+/// byte-identical to the uninterrupted one.
+#[test]
+fn a_run_with_the_jacobian_scheme_resumes_byte_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = viaduct_case(dir.path(), 0.15);
+    let (reference, got, _, out) = killed_and_resumed(
+        dir.path(),
+        &case,
+        &[
+            "--set",
+            "coupling.acceleration={ kind = \"jacobian\", initial_relaxation = 0.5 }",
+        ],
+        "0.013",
+    );
+    assert!(
+        got == reference,
+        "timeseries.csv differs from the uninterrupted run"
+    );
+    let at = summary(&out)["resumed_at_steps"][0].as_u64().unwrap();
+    assert!(
+        at.is_multiple_of(13) && !at.is_multiple_of(10),
+        "resumed at step {at}"
     );
 }
 

@@ -622,6 +622,57 @@ fn bad_vehicle_bridge_cases_name_the_key_and_exit_2() {
     }
 }
 
+/// The largest difference of the wheel forces between the case's run (IQN-ILS,
+/// step by step) and the same run with `variant`, at the shipped coupling
+/// tolerance and at one 100 times tighter, with the total coupling
+/// iterations of both shipped runs (case, variant); both with the linear
+/// predictor if `linear_predictor`. 0.3 s, the front wheelset entering the
+/// deck.
+fn against_the_case(variant: &[&str], linear_predictor: bool) -> (f64, f64, [f64; 2]) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut c = case(dir.path(), -0.5 - WHEELSET_X_M[0], 0.3, "in-process");
+    if linear_predictor {
+        let linear = dir.path().join("case-linear.toml");
+        let text = std::fs::read_to_string(&c).unwrap();
+        std::fs::write(
+            &linear,
+            text.replace("[placement]\n", "predictor = \"linear\"\n\n[placement]\n"),
+        )
+        .unwrap();
+        c = linear;
+    }
+    let forces = |out: &str, extra: &[&str]| {
+        let (header, rows) = run_case_ok(&c, &dir.path().join(out), extra);
+        let cols: Vec<usize> = (0..header.len())
+            .filter(|&i| header[i].starts_with("ws") && header[i].ends_with("_n"))
+            .collect();
+        assert!(cols.len() >= 16, "{header:?}");
+        let it = column(&header, "iterations");
+        let iterations: f64 = rows.iter().map(|r| r[it]).sum();
+        (cols, rows, iterations)
+    };
+    let max_diff = |a: &(Vec<usize>, Vec<Vec<f64>>, f64), b: &(Vec<usize>, Vec<Vec<f64>>, f64)| {
+        assert_eq!(a.1.len(), b.1.len());
+        a.1.iter()
+            .zip(&b.1)
+            .flat_map(|(x, y)| a.0.iter().map(move |&i| (x[i] - y[i]).abs()))
+            .fold(0.0f64, f64::max)
+    };
+    let (case_run, variant_run) = (forces("case", &[]), forces("variant", variant));
+    let shipped = max_diff(&case_run, &variant_run);
+    let tight = [
+        "--set",
+        "coupling.relative_tolerance=1e-7",
+        "--set",
+        "coupling.absolute_tolerance=0.01",
+    ];
+    let tighter = max_diff(
+        &forces("case-tight", &tight),
+        &forces("variant-tight", &[&tight[..], variant].concat()),
+    );
+    (shipped, tighter, [case_run.2, variant_run.2])
+}
+
 /// Waveform iteration (`window_steps` = 3) against step by step. Reference:
 /// both iterate to the same fixed point of every step, so they differ by no
 /// more than the coupling tolerance lets the iterates differ. Measured
@@ -631,35 +682,7 @@ fn bad_vehicle_bridge_cases_name_the_key_and_exit_2() {
 /// tolerance 100 times tighter, by 0.06 N (asserted: a twentieth of the first).
 #[test]
 fn a_time_window_converges_to_the_step_by_step_results() {
-    let dir = tempfile::tempdir().unwrap();
-    let c = case(dir.path(), -0.5 - WHEELSET_X_M[0], 0.3, "in-process");
-    let forces = |out: &str, extra: &[&str]| {
-        let (header, rows) = run_case_ok(&c, &dir.path().join(out), extra);
-        let cols: Vec<usize> = (0..header.len())
-            .filter(|&i| header[i].starts_with("ws") && header[i].ends_with("_n"))
-            .collect();
-        assert!(cols.len() >= 16, "{header:?}");
-        (cols, rows)
-    };
-    let max_diff = |a: &(Vec<usize>, Vec<Vec<f64>>), b: &(Vec<usize>, Vec<Vec<f64>>)| {
-        assert_eq!(a.1.len(), b.1.len());
-        a.1.iter()
-            .zip(&b.1)
-            .flat_map(|(x, y)| a.0.iter().map(move |&i| (x[i] - y[i]).abs()))
-            .fold(0.0f64, f64::max)
-    };
-    let window = ["--set", "coupling.window_steps=3"];
-    let shipped = max_diff(&forces("k1", &[]), &forces("k3", &window));
-    let tight = [
-        "--set",
-        "coupling.relative_tolerance=1e-7",
-        "--set",
-        "coupling.absolute_tolerance=0.01",
-    ];
-    let tighter = max_diff(
-        &forces("k1-tight", &tight),
-        &forces("k3-tight", &[&tight[..], &window[..]].concat()),
-    );
+    let (shipped, tighter, _) = against_the_case(&["--set", "coupling.window_steps=3"], false);
     eprintln!(
         "wheel forces, window of 3 against step by step: {shipped:.3e} N shipped, {tighter:.3e} N tight"
     );
@@ -667,5 +690,41 @@ fn a_time_window_converges_to_the_step_by_step_results() {
     assert!(
         tighter < shipped / 20.0,
         "{tighter} N at the tighter tolerance, {shipped} N at the shipped one"
+    );
+}
+
+/// The Jacobian scheme (`acceleration = { kind = "jacobian" }`: Newton steps
+/// with the contact's `load_jacobian`) against the case's IQN-ILS, both with
+/// the linear predictor (with the constant one the contact points jump V Δt
+/// at the first iteration, and the secant model of the vehicle and bridge
+/// takes the deck's answer to that jump for an answer to the forces: no
+/// fewer iterations than IQN-ILS; see the scheme's docs). Reference:
+/// both iterate to the same fixed point of every step, so they differ by no
+/// more than the coupling tolerance lets the iterates differ. Measured (0.3 s,
+/// the front wheelset entering the deck): at the shipped tolerance the wheel
+/// forces differ by at most 7.5 N (asserted: 10 N), with the tolerance 100
+/// times tighter by 0.07 N (asserted: a twentieth of the first); the scheme
+/// needs 670 coupling iterations, IQN-ILS 714 (asserted: fewer).
+#[test]
+fn the_jacobian_scheme_converges_to_the_case_results_in_fewer_iterations() {
+    let (shipped, tighter, [ils, jacobian]) = against_the_case(
+        &[
+            "--set",
+            "coupling.acceleration={ kind = \"jacobian\", initial_relaxation = 0.5 }",
+        ],
+        true,
+    );
+    eprintln!(
+        "wheel forces, Jacobian scheme against IQN-ILS: {shipped:.3e} N shipped, {tighter:.3e} N tight; \
+         iterations {jacobian} against {ils}"
+    );
+    assert!(shipped < 10.0, "{shipped} N at the shipped tolerance");
+    assert!(
+        tighter < shipped / 20.0,
+        "{tighter} N at the tighter tolerance, {shipped} N at the shipped one"
+    );
+    assert!(
+        jacobian < ils,
+        "{jacobian} iterations against IQN-ILS's {ils}"
     );
 }

@@ -33,6 +33,18 @@
 //! δ = r + A (I_q − P A)⁻¹ P r.
 //! ```
 //!
+//! When the residual of an iteration is larger than the one before it, the
+//! kept pairs of past steps are forgotten (the linear half changed: a
+//! wheelset rolled onto the deck): the step goes on with its own pairs,
+//! which are exact, and the next steps gather new ones.
+//!
+//! The secant pairs mix the loads with the contact points (`rail_loads`
+//! carries both, and the step's scaling weighs the points as nothing beside
+//! the forces): with the constant predictor the points jump V Δt at the first
+//! iteration of a step and the deck's answer to that jump is learnt as an
+//! answer to the forces. Use the linear predictor, which moves the points
+//! with the vehicle (the paper's case does).
+//!
 //! In the directions no secant has seen, J_S is taken as zero and the step is
 //! the plain fixed-point step δ = r; with no column at all (the first
 //! iteration of the run), or before the writer has sent any J_C, it is the
@@ -95,6 +107,8 @@ pub struct JacobianNewton {
     past: VecDeque<Vec<Column>>,
     /// (x_{k−1}, y_{k−1}) of this step.
     previous: Option<(Vec<f64>, Vec<f64>)>,
+    /// ‖D r_{k−1}‖ of this step.
+    last_size: Option<f64>,
     /// Per-value scale factors of this step.
     scale: Vec<f64>,
     /// The scaled ΔX of the model: the past steps' first, then this step's.
@@ -116,6 +130,7 @@ impl JacobianNewton {
             current: Vec::new(),
             past: VecDeque::new(),
             previous: None,
+            last_size: None,
             scale: Vec::new(),
             gram: GramCache::default(),
             past_in_cache: 0,
@@ -165,6 +180,20 @@ impl JacobianNewton {
             }
         }
         self.previous = Some((x.to_vec(), self.y.clone()));
+        // A residual that grew: the kept pairs of past steps no longer
+        // describe the linear half (a wheelset rolled onto the deck, say).
+        // Forget them; this step's pairs are exact.
+        let size = super::vector::norm(&self.scaled(r));
+        if self.last_size.is_some_and(|last| size > last) && self.past_in_cache > 0 {
+            self.past.clear();
+            self.gram.clear();
+            for (dx, _) in &self.current {
+                let scaled = self.scaled(dx);
+                self.gram.push(scaled);
+            }
+            self.past_in_cache = 0;
+        }
+        self.last_size = Some(size);
         let n_past = self.past_in_cache;
         let order: Vec<usize> = (n_past..n_past + self.current.len())
             .rev()
@@ -232,6 +261,7 @@ impl Accelerator for JacobianNewton {
 
     fn start_step(&mut self, scale: &[f64]) {
         self.previous = None;
+        self.last_size = None;
         self.current.clear();
         self.scale.clear();
         self.scale.extend_from_slice(scale);

@@ -93,6 +93,12 @@ pub trait Problem: Send + Sync {
     }
     /// The node kinds it places.
     fn kinds(&self) -> &'static [&'static str];
+    /// Whether one of its nodes can write the Jacobian port of
+    /// `acceleration = { kind = "jacobian" }`
+    /// ([`crate::coupling::jacobian::JACOBIAN_PORT`]; default no).
+    fn writes_load_jacobian(&self) -> bool {
+        false
+    }
     /// Plans the nodes from the case's problem sections. Keys of errors are
     /// full dotted paths (`vehicle.speed_kmh`).
     fn plan(&self, ctx: &PlanContext<'_>, sections: &toml::Table) -> Result<Plan, SectionError>;

@@ -166,6 +166,11 @@ impl Problem for VehicleBridge {
         ]
     }
 
+    /// The contact node writes it.
+    fn writes_load_jacobian(&self) -> bool {
+        true
+    }
+
     fn plan(&self, ctx: &PlanContext<'_>, sections: &toml::Table) -> Result<Plan, SectionError> {
         let vehicle_section: VehicleSection = section(sections, "vehicle")?;
         let bridge_section: BridgeSection = section(sections, "bridge")?;

@@ -24,6 +24,7 @@ pub mod placement;
 pub mod record;
 pub mod session;
 
+use crate::coupling::settings::Acceleration;
 use crate::coupling::{Bus, Coupler};
 use crate::input::{CaseFiles, InputError};
 use crate::problems::{Plan, PlanContext, check_sections};
@@ -133,6 +134,19 @@ pub fn plan(registry: &Registry, case: &Case, case_path: &Path) -> Result<Plan, 
     })?;
     let in_case = |e| InputError::section(case_path, e);
     check_sections(problem, &case.sections).map_err(|e| case.explain(in_case(e)))?;
+    if matches!(case.coupling.acceleration, Acceleration::Jacobian { .. })
+        && !problem.writes_load_jacobian()
+    {
+        return Err(case.explain(InputError::key(
+            case_path,
+            "coupling.acceleration.kind",
+            format!(
+                "\"jacobian\" takes Newton steps with the derivative a node returns of its \
+                 loads, and no node of problem `{name}` does: expected another kind, such as \
+                 \"iqn-ils\""
+            ),
+        )));
+    }
     let files = CaseFiles::new(case_path);
     let hht = Hht::new(case.run.alpha)
         .map_err(|e| InputError::key(case_path, "run.alpha", e.to_string()))?;
@@ -141,9 +155,7 @@ pub fn plan(registry: &Registry, case: &Case, case_path: &Path) -> Result<Plan, 
         hht,
         files: &files,
         load_jacobian: match case.coupling.acceleration {
-            crate::coupling::settings::Acceleration::Jacobian { every_steps, .. } => {
-                Some(every_steps)
-            }
+            Acceleration::Jacobian { every_steps, .. } => Some(every_steps),
             _ => None,
         },
     };
