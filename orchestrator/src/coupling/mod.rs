@@ -31,7 +31,9 @@
 //! 4. converged: the step is done, and every node commits (implicitly, with
 //!    the first request of the next step, or by [`Coupler::finish`] after the
 //!    last step); otherwise an [`accelerator::Accelerator`] forms x_{k+1}
-//!    (constant relaxation, Aitken, IQN-ILS: [`settings::Acceleration`]) and
+//!    (constant relaxation, Aitken, IQN-ILS, IQN-IMVJ, the Jacobian scheme:
+//!    [`settings::Acceleration`]; the last also reads the other ports of the
+//!    iteration, [`accelerator::Accelerator::observe`]) and
 //!    the nodes roll back by simply advancing again from their committed
 //!    states.
 //!
