@@ -30,11 +30,8 @@
 //!   QR2 filter), which keeps the least-squares problem well conditioned.
 
 use super::accelerator::Accelerator;
-use super::qr::GramCache;
+use super::secant::{Column, SecantColumns};
 use std::collections::VecDeque;
-
-/// One secant pair: (ΔR, ΔX̃), unscaled.
-type Column = (Vec<f64>, Vec<f64>);
 
 /// The IQN-ILS state of a coupling (see the module docs).
 #[derive(Debug, Clone)]
@@ -42,19 +39,10 @@ pub struct IqnIls {
     initial_relaxation: f64,
     reuse_steps: usize,
     filter: f64,
-    /// Columns of this step, newest last.
-    current: Vec<Column>,
-    /// Columns of past steps, most recent step first.
-    past: VecDeque<Vec<Column>>,
+    /// The (ΔR, ΔX̃) columns of this step and the reused ones.
+    columns: SecantColumns,
     /// (r_{k−1}, x̃_{k−1}) of this step.
     previous: Option<(Vec<f64>, Vec<f64>)>,
-    /// Per-value scale factors of this step.
-    scale: Vec<f64>,
-    /// The scaled ΔR of the model and their inner products: the past
-    /// steps' first (as of [`Accelerator::start_step`]), then this step's.
-    gram: GramCache,
-    /// How many of the cached columns are past steps'.
-    past_in_cache: usize,
 }
 
 impl IqnIls {
@@ -65,12 +53,8 @@ impl IqnIls {
             initial_relaxation,
             reuse_steps,
             filter,
-            current: Vec::new(),
-            past: VecDeque::new(),
+            columns: SecantColumns::new(reuse_steps),
             previous: None,
-            scale: Vec::new(),
-            gram: GramCache::default(),
-            past_in_cache: 0,
         }
     }
 
@@ -80,20 +64,11 @@ impl IqnIls {
         if let Some((r_prev, xt_prev)) = self.previous.take() {
             let dr: Vec<f64> = r.iter().zip(&r_prev).map(|(a, b)| a - b).collect();
             let dx: Vec<f64> = x_tilde.iter().zip(&xt_prev).map(|(a, b)| a - b).collect();
-            if dr.iter().any(|v| *v != 0.0) && dr.len() == self.scale.len() {
-                self.gram.push(self.scaled(&dr));
-                self.current.push((dr, dx));
-            }
+            self.columns.push((dr, dx));
         }
         self.previous = Some((r.to_vec(), x_tilde.to_vec()));
-        // The model's columns, newest first: this step's (cache indices
-        // after the past ones), then the past steps'.
-        let n_past = self.past_in_cache;
-        let order: Vec<usize> = (n_past..n_past + self.current.len())
-            .rev()
-            .chain(0..n_past)
-            .collect();
-        let factor = self.gram.factor(&order, self.filter);
+        // The model's columns, newest first: this step's, then the past steps'.
+        let factor = self.columns.factor(self.filter);
         if factor.is_empty() {
             return x
                 .iter()
@@ -102,33 +77,17 @@ impl IqnIls {
                 .collect();
         }
         // α = −R⁻¹ Qᵀ S r, x_{k+1} = x̃ + W α.
-        let z = self.gram.solve_scaled(&factor, &self.scaled(r));
+        let z = self
+            .columns
+            .gram()
+            .solve_scaled(&factor, &self.columns.scaled(r));
         let mut next = x_tilde.to_vec();
         for (z, &c) in z.iter().zip(factor.kept()) {
-            let dx = if c < n_past {
-                &self.past_columns()[c].1
-            } else {
-                &self.current[c - n_past].1
-            };
-            for (n, d) in next.iter_mut().zip(dx) {
+            for (n, d) in next.iter_mut().zip(&self.columns.column(c).1) {
                 *n -= z * d;
             }
         }
         next
-    }
-
-    /// `v` scaled by this step's factors.
-    fn scaled(&self, v: &[f64]) -> Vec<f64> {
-        v.iter().zip(&self.scale).map(|(a, k)| a * k).collect()
-    }
-
-    /// The past steps' columns, most recent step first, each step's newest first.
-    fn past_columns(&self) -> Vec<&Column> {
-        self.past
-            .iter()
-            .flat_map(|s| s.iter().rev())
-            .filter(|(dr, _)| dr.len() == self.scale.len())
-            .collect()
     }
 }
 
@@ -137,20 +96,7 @@ impl Accelerator for IqnIls {
     /// value of the coupling data (1/‖x̃_p‖ of the port's first output).
     fn start_step(&mut self, scale: &[f64]) {
         self.previous = None;
-        self.current.clear();
-        self.scale.clear();
-        self.scale.extend_from_slice(scale);
-        // The past columns, scaled for this step, and their inner products.
-        let past: Vec<Vec<f64>> = self
-            .past_columns()
-            .iter()
-            .map(|(dr, _)| self.scaled(dr))
-            .collect();
-        self.past_in_cache = past.len();
-        self.gram.clear();
-        for c in past {
-            self.gram.push(c);
-        }
+        self.columns.start_step(scale);
     }
 
     fn next(&mut self, x: &mut [f64], x_tilde: &[f64], r: &[f64]) {
@@ -160,31 +106,25 @@ impl Accelerator for IqnIls {
 
     /// Ends a converged step: its columns join the reused ones.
     fn end_step(&mut self) {
-        if self.reuse_steps > 0 && !self.current.is_empty() {
-            self.past.push_front(std::mem::take(&mut self.current));
-            self.past.truncate(self.reuse_steps);
-        }
+        self.columns.end_step();
         self.previous = None;
     }
 
     /// The secant columns of the last `reuse_steps` steps (this step's are
     /// folded into them by [`Accelerator::end_step`]).
     fn save(&self) -> Option<Vec<u8>> {
-        railbridge_schemas::checkpoint::to_bytes(&self.past).ok()
+        railbridge_schemas::checkpoint::to_bytes(self.columns.past()).ok()
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
         let past: VecDeque<Vec<Column>> =
             railbridge_schemas::checkpoint::from_bytes(bytes).map_err(|e| e.0)?;
-        if past.len() > self.reuse_steps {
-            return Err(format!(
-                "the checkpoint holds the columns of {} steps, this IQN-ILS reuses {}",
-                past.len(),
+        self.columns.restore_past(past).map_err(|steps| {
+            format!(
+                "the checkpoint holds the columns of {steps} steps, this IQN-ILS reuses {}",
                 self.reuse_steps
-            ));
-        }
-        self.past = past;
-        self.current.clear();
+            )
+        })?;
         self.previous = None;
         Ok(())
     }
@@ -193,6 +133,7 @@ impl Accelerator for IqnIls {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::coupling::qr::GramCache;
     use crate::coupling::vector::norm;
 
     /// H(x) = A x + b with a contraction-free A (spectral radius > 1, so the

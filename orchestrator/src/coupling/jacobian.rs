@@ -67,14 +67,11 @@
 use super::NodeInfo;
 use super::accelerator::Accelerator;
 use super::layout::PortLayout;
-use super::qr::GramCache;
+use super::secant::{Column, SecantColumns};
 use std::collections::VecDeque;
 
 /// The port the Jacobian scheme reads its J_C from (module docs).
 pub const JACOBIAN_PORT: &str = railbridge_schemas::railway::LOAD_JACOBIAN;
-
-/// One secant pair of the linear half: (ΔX, ΔY), unscaled.
-type Column = (Vec<f64>, Vec<f64>);
 
 /// Where the Jacobian port's blocks sit in the layout (module docs).
 #[derive(Debug, Clone, Default)]
@@ -101,20 +98,22 @@ pub struct JacobianNewton {
     /// This iteration's y (block by block) and J_C (the port's values).
     y: Vec<f64>,
     jc: Vec<f64>,
-    /// This step's pairs, newest last.
-    current: Vec<Column>,
-    /// Past steps' pairs, most recent step first.
-    past: VecDeque<Vec<Column>>,
+    /// The (ΔX, ΔY) pairs of this step and the kept ones.
+    columns: SecantColumns,
     /// (x_{k−1}, y_{k−1}) of this step.
     previous: Option<(Vec<f64>, Vec<f64>)>,
     /// ‖D r_{k−1}‖ of this step.
     last_size: Option<f64>,
-    /// Per-value scale factors of this step.
-    scale: Vec<f64>,
-    /// The scaled ΔX of the model: the past steps' first, then this step's.
-    gram: GramCache,
-    past_in_cache: usize,
+    /// By cache index of the columns' Gram cache, as the iterations need them: the column's
+    /// A = J_C ΔY, D A, and the inner products of D A with the cached
+    /// columns (`dot(gram.column(k), D A)` at k). Emptied when D, J_C or
+    /// the cache change; an iteration adds one column's worth.
+    products: Vec<Option<Products>>,
 }
+
+/// What [`JacobianNewton::products`] keeps of one column: A = J_C ΔY, D A
+/// and its inner products with the cached columns.
+type Products = (Vec<f64>, Vec<f64>, Vec<Option<f64>>);
 
 impl JacobianNewton {
     /// A fresh state: ω of the very first iteration, the past steps whose
@@ -127,28 +126,11 @@ impl JacobianNewton {
             blocks: Blocks::default(),
             y: Vec::new(),
             jc: Vec::new(),
-            current: Vec::new(),
-            past: VecDeque::new(),
+            columns: SecantColumns::new(reuse_steps),
             previous: None,
             last_size: None,
-            scale: Vec::new(),
-            gram: GramCache::default(),
-            past_in_cache: 0,
+            products: Vec::new(),
         }
-    }
-
-    /// `v` scaled by this step's factors.
-    fn scaled(&self, v: &[f64]) -> Vec<f64> {
-        v.iter().zip(&self.scale).map(|(a, k)| a * k).collect()
-    }
-
-    /// The past steps' pairs, most recent step first, each step's newest first.
-    fn past_columns(&self) -> Vec<&Column> {
-        self.past
-            .iter()
-            .flat_map(|s| s.iter().rev())
-            .filter(|(dx, _)| dx.len() == self.scale.len())
-            .collect()
     }
 
     /// J_C v for v of the kinematics (block by block), into the coupling data.
@@ -174,53 +156,54 @@ impl JacobianNewton {
         if let Some((x_prev, y_prev)) = self.previous.take() {
             let dx: Vec<f64> = x.iter().zip(&x_prev).map(|(a, b)| a - b).collect();
             let dy: Vec<f64> = self.y.iter().zip(&y_prev).map(|(a, b)| a - b).collect();
-            if dx.iter().any(|v| *v != 0.0) && dx.len() == self.scale.len() {
-                self.gram.push(self.scaled(&dx));
-                self.current.push((dx, dy));
-            }
+            self.columns.push((dx, dy));
         }
         self.previous = Some((x.to_vec(), self.y.clone()));
         // A residual that grew: the kept pairs of past steps no longer
         // describe the linear half (a wheelset rolled onto the deck, say).
         // Forget them; this step's pairs are exact.
-        let size = super::vector::norm(&self.scaled(r));
-        if self.last_size.is_some_and(|last| size > last) && self.past_in_cache > 0 {
-            self.past.clear();
-            self.gram.clear();
-            for (dx, _) in &self.current {
-                let scaled = self.scaled(dx);
-                self.gram.push(scaled);
-            }
-            self.past_in_cache = 0;
+        let size = super::vector::norm(&self.columns.scaled(r));
+        if self.last_size.is_some_and(|last| size > last) && self.columns.past_in_use() > 0 {
+            self.columns.forget_past();
+            self.products.clear();
         }
         self.last_size = Some(size);
-        let n_past = self.past_in_cache;
-        let order: Vec<usize> = (n_past..n_past + self.current.len())
-            .rev()
-            .chain(0..n_past)
-            .collect();
-        let factor = self.gram.factor(&order, self.filter);
+        let factor = self.columns.factor(self.filter);
         if factor.is_empty() || self.jc.iter().all(|v| *v == 0.0) {
             return r.iter().map(|ri| self.initial_relaxation * ri).collect();
         }
-        let past = self.past_columns();
-        let dy_of = |c: usize| {
-            if c < n_past {
-                &past[c].1
-            } else {
-                &self.current[c - n_past].1
-            }
-        };
-        // A = J_C ΔY of the kept columns, and P A, P r.
-        let q = factor.kept().len();
-        let mut a = vec![vec![0.0; r.len()]; q];
-        for (ai, &c) in a.iter_mut().zip(factor.kept()) {
-            self.jc_times(dy_of(c), ai);
+        // A = J_C ΔY of the kept columns, P r and P A (from the kept
+        // inner products, formed once per column and J_C).
+        let kept = factor.kept().to_vec();
+        let q = kept.len();
+        let cached = self.columns.gram().len();
+        let missing: Vec<(usize, Vec<f64>, Vec<f64>)> = kept
+            .iter()
+            .filter(|&&c| self.products.get(c).is_none_or(Option::is_none))
+            .map(|&c| {
+                let mut a = vec![0.0; r.len()];
+                self.jc_times(&self.columns.column(c).1, &mut a);
+                let scaled = self.columns.scaled(&a);
+                (c, a, scaled)
+            })
+            .collect();
+        self.products.resize(cached, None);
+        for (c, a, scaled) in missing {
+            self.products[c] = Some((a, scaled, vec![None; cached]));
         }
-        let u = self.gram.solve_scaled(&factor, &self.scaled(r));
+        let gram = self.columns.gram();
+        let u = gram.solve_scaled(&factor, &self.columns.scaled(r));
         let mut m = nalgebra::DMatrix::<f64>::identity(q, q);
-        for (i, ai) in a.iter().enumerate() {
-            let pa = self.gram.solve_scaled(&factor, &self.scaled(ai));
+        for (i, &c) in kept.iter().enumerate() {
+            let (_, scaled, dots) = self.products[c].as_mut().expect("filled above");
+            dots.resize(cached, None);
+            let y: Vec<f64> = kept
+                .iter()
+                .map(|&k| {
+                    *dots[k].get_or_insert_with(|| super::vector::dot(gram.column(k), scaled))
+                })
+                .collect();
+            let pa = gram.solve_products(&factor, y);
             for (j, v) in pa.iter().enumerate() {
                 m[(j, i)] -= v;
             }
@@ -229,8 +212,9 @@ impl JacobianNewton {
         // I − P A singular (the model claims a zero eigenvalue of the Newton
         // matrix): the plain step.
         if let Some(z) = m.lu().solve(&nalgebra::DVector::from_vec(u)) {
-            for (ai, zi) in a.iter().zip(z.iter()) {
-                for (d, av) in delta.iter_mut().zip(ai) {
+            for (&c, zi) in kept.iter().zip(z.iter()) {
+                let (a, _, _) = self.products[c].as_ref().expect("filled above");
+                for (d, av) in delta.iter_mut().zip(a) {
                     *d += zi * av;
                 }
             }
@@ -256,25 +240,15 @@ impl Accelerator for JacobianNewton {
         if port.iter().any(|v| *v != 0.0) {
             self.jc.clear();
             self.jc.extend_from_slice(port);
+            self.products.clear();
         }
     }
 
     fn start_step(&mut self, scale: &[f64]) {
         self.previous = None;
         self.last_size = None;
-        self.current.clear();
-        self.scale.clear();
-        self.scale.extend_from_slice(scale);
-        let past: Vec<Vec<f64>> = self
-            .past_columns()
-            .iter()
-            .map(|(dx, _)| self.scaled(dx))
-            .collect();
-        self.past_in_cache = past.len();
-        self.gram.clear();
-        for c in past {
-            self.gram.push(c);
-        }
+        self.products.clear();
+        self.columns.start_step(scale);
     }
 
     fn next(&mut self, x: &mut [f64], _x_tilde: &[f64], r: &[f64]) {
@@ -284,16 +258,13 @@ impl Accelerator for JacobianNewton {
 
     /// Ends a converged step: its pairs join the kept ones.
     fn end_step(&mut self) {
-        if self.reuse_steps > 0 && !self.current.is_empty() {
-            self.past.push_front(std::mem::take(&mut self.current));
-            self.past.truncate(self.reuse_steps);
-        }
+        self.columns.end_step();
         self.previous = None;
     }
 
     /// The secant pairs of the last `reuse_steps` steps and the last J_C.
     fn save(&self) -> Option<Vec<u8>> {
-        railbridge_schemas::checkpoint::to_bytes(&(&self.past, &self.jc)).ok()
+        railbridge_schemas::checkpoint::to_bytes(&(self.columns.past(), &self.jc)).ok()
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
@@ -306,16 +277,14 @@ impl Accelerator for JacobianNewton {
                 self.blocks.port.len()
             ));
         }
-        self.jc = jc;
-        if past.len() > self.reuse_steps {
-            return Err(format!(
-                "the checkpoint holds the secant pairs of {} steps, this Jacobian scheme keeps {}",
-                past.len(),
+        self.columns.restore_past(past).map_err(|steps| {
+            format!(
+                "the checkpoint holds the secant pairs of {steps} steps, this Jacobian scheme keeps {}",
                 self.reuse_steps
-            ));
-        }
-        self.past = past;
-        self.current.clear();
+            )
+        })?;
+        self.jc = jc;
+        self.products.clear();
         self.previous = None;
         Ok(())
     }

@@ -69,6 +69,7 @@ pub mod measures;
 pub mod predictor;
 pub mod qr;
 pub mod relaxation;
+pub mod secant;
 pub mod settings;
 pub mod vector;
 

@@ -204,9 +204,31 @@ impl GramCache {
     /// z = R⁻¹ Qᵀ b of the kept columns of `f` for an already scaled `b`
     /// (Qᵀ b = R⁻ᵀ Vᵀ b), in the order of [`GramFactor::kept`].
     pub fn solve_scaled(&self, f: &GramFactor, b: &[f64]) -> Vec<f64> {
+        let y: Vec<f64> = f.kept.iter().map(|&c| dot(&self.scaled[c], b)).collect();
+        self.solve_products(f, y)
+    }
+
+    /// Cached columns.
+    pub fn len(&self) -> usize {
+        self.scaled.len()
+    }
+
+    /// Whether no column is cached.
+    pub fn is_empty(&self) -> bool {
+        self.scaled.is_empty()
+    }
+
+    /// The scaled column of cache index `c`.
+    pub fn column(&self, c: usize) -> &[f64] {
+        &self.scaled[c]
+    }
+
+    /// [`GramCache::solve_scaled`] from the inner products Vᵀ b of the kept
+    /// columns with b (`dot(column(c), b)` for c in [`GramFactor::kept`]),
+    /// when they are known already.
+    pub fn solve_products(&self, f: &GramFactor, mut y: Vec<f64>) -> Vec<f64> {
         let n = f.kept.len();
         // Rᵀ y = Vᵀ b.
-        let mut y: Vec<f64> = f.kept.iter().map(|&c| dot(&self.scaled[c], b)).collect();
         for i in 0..n {
             let mut acc = y[i];
             for (k, yk) in y.iter().enumerate().take(i) {
