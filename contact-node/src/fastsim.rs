@@ -262,55 +262,135 @@ pub fn fastsim_normalised(
     let p_scale = patch.friction * n / psum;
 
     let (mut fx, mut fy, mut mz, mut slip_area, mut area) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    let inv_a2 = 1.0 / (a * a);
-    let elliptic = config.bound == TractionBound::Elliptic;
-    let p2 = p_scale * p_scale;
-    for j in 0..ny {
-        let y = -b + (j as f64 + 0.5) * dy;
-        let yb2 = (y / b) * (y / b);
-        let ay = a * (1.0 - yb2).max(0.0).sqrt();
-        let dx = 2.0 * ay / nx as f64;
-        let da = dx * dy;
-        let kxy = (kx - kphi * y) * dx;
-        let (mut px, mut py) = (0.0f64, 0.0f64);
-        let mut x_prev = ay; // the leading edge, where the traction is zero
-        let (mut sfx, mut sfy, mut smz, mut nslip) = (0.0, 0.0, 0.0, 0usize);
-        for i in 0..nx {
-            let x = ay - (i as f64 + 0.5) * dx;
-            let step = x_prev - x;
-            // Stick increment over [x, x_prev] (exact for the x-linear spin term).
-            px -= if i == 0 { kxy * 0.5 } else { kxy };
-            py -= ky * step + kphi * 0.5 * (x_prev * x_prev - x * x);
-            x_prev = x;
-            // Coulomb bound, compared squared: bound² = (μ p)².
-            let q = (1.0 - x * x * inv_a2 - yb2).max(0.0);
-            let bound2 = if elliptic { p2 * q } else { p2 * q * q };
-            let mag2 = px * px + py * py;
-            if mag2 > bound2 {
-                let sc = if mag2 > 0.0 {
-                    (bound2 / mag2).sqrt()
-                } else {
-                    0.0
-                };
-                px *= sc;
-                py *= sc;
-                nslip += 1;
-            }
-            sfx += px;
-            sfy += py;
-            smz += x * py - y * px;
+    let strip = Strip {
+        a,
+        b,
+        dy,
+        nx,
+        kx,
+        ky,
+        kphi,
+        inv_a2: 1.0 / (a * a),
+        p2: p_scale * p_scale,
+        elliptic: config.bound == TractionBound::Elliptic,
+    };
+    // The strips are independent: LANES at a time, each lane the scalar
+    // sweep of one strip in the same order of operations (the same bits as
+    // one strip after the other), summed in the order of the strips.
+    let mut j = 0;
+    while j < ny {
+        let lanes = (ny - j).min(LANES);
+        let sums = strip.sweep(j, lanes);
+        for s in &sums[..lanes] {
+            fx += s.fx * s.da;
+            fy += s.fy * s.da;
+            mz += s.mz * s.da;
+            slip_area += s.slipping as f64 * s.da;
+            area += nx as f64 * s.da;
         }
-        fx += sfx * da;
-        fy += sfy * da;
-        mz += smz * da;
-        slip_area += nslip as f64 * da;
-        area += nx as f64 * da;
+        j += lanes;
     }
     TangentialForces {
         fx,
         fy,
         mz,
         slip_fraction: if area > 0.0 { slip_area / area } else { 0.0 },
+    }
+}
+
+/// Strips swept together by [`Strip::sweep`].
+const LANES: usize = 4;
+
+/// What the sweep of the strips needs of a patch (see [`fastsim_normalised`]).
+struct Strip {
+    a: f64,
+    b: f64,
+    dy: f64,
+    nx: usize,
+    kx: f64,
+    ky: f64,
+    kphi: f64,
+    inv_a2: f64,
+    p2: f64,
+    elliptic: bool,
+}
+
+/// One strip's sums: Σ p_x, Σ p_y, Σ (x p_y − y p_x), the slipping
+/// elements and the element area.
+#[derive(Clone, Copy, Default)]
+struct StripSums {
+    fx: f64,
+    fy: f64,
+    mz: f64,
+    slipping: usize,
+    da: f64,
+}
+
+impl Strip {
+    /// Sweeps strips `first` … `first + lanes − 1` (lanes ≤ [`LANES`]) from
+    /// the leading edge: the stick increment over each element (exact for
+    /// the x-linear spin term), then the Coulomb bound (compared squared,
+    /// bound² = (μ p)²). Unused lanes sweep a copy of the first strip.
+    fn sweep(&self, first: usize, lanes: usize) -> [StripSums; LANES] {
+        let (a, b, nx) = (self.a, self.b, self.nx);
+        let mut y = [0.0; LANES];
+        let mut yb2 = [0.0; LANES];
+        let mut ay = [0.0; LANES];
+        let mut dx = [0.0; LANES];
+        let mut kxy = [0.0; LANES];
+        for l in 0..LANES {
+            let j = first + if l < lanes { l } else { 0 };
+            y[l] = -b + (j as f64 + 0.5) * self.dy;
+            yb2[l] = (y[l] / b) * (y[l] / b);
+            ay[l] = a * (1.0 - yb2[l]).max(0.0).sqrt();
+            dx[l] = 2.0 * ay[l] / nx as f64;
+            kxy[l] = (self.kx - self.kphi * y[l]) * dx[l];
+        }
+        let (mut px, mut py) = ([0.0f64; LANES], [0.0f64; LANES]);
+        let mut x_prev = ay; // the leading edge, where the traction is zero
+        let (mut sfx, mut sfy, mut smz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        let mut nslip = [0usize; LANES];
+        for i in 0..nx {
+            for l in 0..LANES {
+                let x = ay[l] - (i as f64 + 0.5) * dx[l];
+                let step = x_prev[l] - x;
+                px[l] -= if i == 0 { kxy[l] * 0.5 } else { kxy[l] };
+                py[l] -= self.ky * step + self.kphi * 0.5 * (x_prev[l] * x_prev[l] - x * x);
+                x_prev[l] = x;
+                let q = (1.0 - x * x * self.inv_a2 - yb2[l]).max(0.0);
+                let bound2 = if self.elliptic {
+                    self.p2 * q
+                } else {
+                    self.p2 * q * q
+                };
+                let mag2 = px[l] * px[l] + py[l] * py[l];
+                // Slipping implies mag2 > bound2 ≥ 0; a stuck element is
+                // scaled by exactly 1.
+                let slipping = mag2 > bound2;
+                let sc = if slipping {
+                    (bound2 / mag2).sqrt()
+                } else {
+                    1.0
+                };
+                px[l] *= sc;
+                py[l] *= sc;
+                nslip[l] += slipping as usize;
+                sfx[l] += px[l];
+                sfy[l] += py[l];
+                smz[l] += x * py[l] - y[l] * px[l];
+            }
+        }
+        let mut out = [StripSums::default(); LANES];
+        for l in 0..LANES {
+            out[l] = StripSums {
+                fx: sfx[l],
+                fy: sfy[l],
+                mz: smz[l],
+                slipping: nslip[l],
+                da: dx[l] * self.dy,
+            };
+        }
+        out
     }
 }
 
@@ -361,5 +441,143 @@ pub fn linear_theory(
         fy: -g * ab * (c.c22 * creep.lateral + sab * c.c23 * creep.spin_per_m),
         mz: -g * ab * sab * (-c.c23 * creep.lateral + sab * c.c33 * creep.spin_per_m),
         slip_fraction: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sweep one strip after the other, as FASTSIM is usually written
+    /// (Kalker 1982): the reference the lanes must reproduce bit for bit.
+    fn one_strip_at_a_time(
+        patch: &PatchInput,
+        creep: &Creepages,
+        config: &FastsimConfig,
+        c: &CreepCoefficients,
+    ) -> TangentialForces {
+        let (a, b) = (patch.a, patch.b);
+        let g = patch.material.shear_modulus_pa;
+        let l1 = 8.0 * a / (3.0 * c.c11 * g);
+        let l2 = 8.0 * a / (3.0 * c.c22 * g);
+        let l3 = std::f64::consts::PI * a * (a / b).sqrt() / (4.0 * c.c23 * g);
+        let (kx, ky, kphi) = (
+            creep.longitudinal / l1,
+            creep.lateral / l2,
+            creep.spin_per_m / l3,
+        );
+        let (ny, nx) = (config.strips, config.elements);
+        let dy = 2.0 * b / ny as f64;
+        let psum = a * b * grid_pressure_sum(config);
+        let p_scale = patch.friction * patch.normal_force / psum;
+        let (mut fx, mut fy, mut mz, mut slip_area, mut area) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let inv_a2 = 1.0 / (a * a);
+        let p2 = p_scale * p_scale;
+        for j in 0..ny {
+            let y = -b + (j as f64 + 0.5) * dy;
+            let yb2 = (y / b) * (y / b);
+            let ay = a * (1.0 - yb2).max(0.0).sqrt();
+            let dx = 2.0 * ay / nx as f64;
+            let da = dx * dy;
+            let kxy = (kx - kphi * y) * dx;
+            let (mut px, mut py) = (0.0f64, 0.0f64);
+            let mut x_prev = ay;
+            let (mut sfx, mut sfy, mut smz, mut nslip) = (0.0, 0.0, 0.0, 0usize);
+            for i in 0..nx {
+                let x = ay - (i as f64 + 0.5) * dx;
+                let step = x_prev - x;
+                px -= if i == 0 { kxy * 0.5 } else { kxy };
+                py -= ky * step + kphi * 0.5 * (x_prev * x_prev - x * x);
+                x_prev = x;
+                let q = (1.0 - x * x * inv_a2 - yb2).max(0.0);
+                let bound2 = match config.bound {
+                    TractionBound::Elliptic => p2 * q,
+                    TractionBound::Parabolic => p2 * q * q,
+                };
+                let mag2 = px * px + py * py;
+                if mag2 > bound2 {
+                    let sc = if mag2 > 0.0 {
+                        (bound2 / mag2).sqrt()
+                    } else {
+                        0.0
+                    };
+                    px *= sc;
+                    py *= sc;
+                    nslip += 1;
+                }
+                sfx += px;
+                sfy += py;
+                smz += x * py - y * px;
+            }
+            fx += sfx * da;
+            fy += sfy * da;
+            mz += smz * da;
+            slip_area += nslip as f64 * da;
+            area += nx as f64 * da;
+        }
+        TangentialForces {
+            fx,
+            fy,
+            mz,
+            slip_fraction: slip_area / area,
+        }
+    }
+
+    /// Reference: the strip-by-strip sweep. The lanes give the same bits for
+    /// every grid (strips that are and are not a multiple of the lanes, 1
+    /// to 23), both bounds, and creepages from full stick to full slip, with
+    /// spin of both signs.
+    #[test]
+    fn the_lanes_give_the_strip_by_strip_sweep_bit_for_bit() {
+        let material = Material {
+            shear_modulus_pa: 82e9,
+            poisson_ratio: 0.28,
+        };
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move |lo: f64, hi: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..400 {
+            let patch = PatchInput {
+                a: uniform(2e-3, 9e-3),
+                b: uniform(2e-3, 9e-3),
+                normal_force: uniform(1e3, 1.2e5),
+                material,
+                friction: uniform(0.1, 0.5),
+            };
+            let scale = 10f64.powf(uniform(-6.0, -1.0));
+            let creep = Creepages {
+                longitudinal: scale * uniform(-1.0, 1.0),
+                lateral: scale * uniform(-1.0, 1.0),
+                spin_per_m: 100.0 * scale * uniform(-1.0, 1.0),
+            };
+            let config = FastsimConfig {
+                strips: 1 + case % 23,
+                elements: 1 + (case * 7) % 29,
+                bound: if case % 2 == 0 {
+                    TractionBound::Elliptic
+                } else {
+                    TractionBound::Parabolic
+                },
+            };
+            let c = kalker::coefficients_clamped(patch.a, patch.b, material.poisson_ratio);
+            let want = one_strip_at_a_time(&patch, &creep, &config, &c);
+            let got = fastsim_normalised(&patch, &creep, &config, &c, None);
+            for (g, w) in [
+                (got.fx, want.fx),
+                (got.fy, want.fy),
+                (got.mz, want.mz),
+                (got.slip_fraction, want.slip_fraction),
+            ] {
+                assert_eq!(
+                    g.to_bits(),
+                    w.to_bits(),
+                    "case {case}: {got:?} against {want:?}"
+                );
+            }
+        }
     }
 }
