@@ -728,3 +728,35 @@ fn the_jacobian_scheme_converges_to_the_case_results_in_fewer_iterations() {
         "{jacobian} iterations against IQN-ILS's {ils}"
     );
 }
+
+/// The Jacobian scheme with the constant predictor works but gains nothing
+/// (see the scheme's docs): `railbridge validate` (and `run`) say so on
+/// stderr and still accept the case; with the linear predictor they say
+/// nothing.
+#[test]
+fn the_jacobian_scheme_warns_of_the_constant_predictor() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = case(dir.path(), -0.5 - WHEELSET_X_M[0], 0.01, "in-process");
+    let validate = |predictor: &str| {
+        let o = Command::new(railbridge_bin())
+            .arg("validate")
+            .arg(&c)
+            .args([
+                "--set",
+                "coupling.acceleration={ kind = \"jacobian\", initial_relaxation = 0.5 }",
+                "--set",
+                &format!("coupling.predictor=\"{predictor}\""),
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let constant = validate("constant");
+    assert!(
+        constant.contains("WARN") && constant.contains("predictor = \"linear\""),
+        "{constant}"
+    );
+    let linear = validate("linear");
+    assert!(!linear.contains("WARN"), "{linear}");
+}

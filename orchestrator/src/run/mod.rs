@@ -150,6 +150,17 @@ pub fn plan(registry: &Registry, case: &Case, case_path: &Path) -> Result<Plan, 
     let files = CaseFiles::new(case_path);
     let hht = Hht::new(case.run.alpha)
         .map_err(|e| InputError::key(case_path, "run.alpha", e.to_string()))?;
+    if matches!(case.coupling.acceleration, Acceleration::Jacobian { .. })
+        && case.coupling.predictor == crate::coupling::settings::Predictor::Constant
+    {
+        tracing::warn!(
+            case = %case_path.display(),
+            "acceleration kind \"jacobian\" learns the vehicle and the bridge from the loads' \
+             changes, and with predictor = \"constant\" the contact points jump a step's travel \
+             at the first iteration: it takes about as many iterations as IQN-ILS; \
+             predictor = \"linear\" moves them with the vehicle"
+        );
+    }
     let ctx = PlanContext {
         time_step_s: case.run.time_step_s,
         hht,
