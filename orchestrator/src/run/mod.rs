@@ -134,9 +134,12 @@ pub fn plan(registry: &Registry, case: &Case, case_path: &Path) -> Result<Plan, 
     })?;
     let in_case = |e| InputError::section(case_path, e);
     check_sections(problem, &case.sections).map_err(|e| case.explain(in_case(e)))?;
-    if matches!(case.coupling.acceleration, Acceleration::Jacobian { .. })
-        && !problem.writes_load_jacobian()
-    {
+    // The Jacobian scheme's derivative every this many steps, if it is the acceleration.
+    let load_jacobian = match case.coupling.acceleration {
+        Acceleration::Jacobian { every_steps, .. } => Some(every_steps),
+        _ => None,
+    };
+    if load_jacobian.is_some() && !problem.writes_load_jacobian() {
         return Err(case.explain(InputError::key(
             case_path,
             "coupling.acceleration.kind",
@@ -150,7 +153,7 @@ pub fn plan(registry: &Registry, case: &Case, case_path: &Path) -> Result<Plan, 
     let files = CaseFiles::new(case_path);
     let hht = Hht::new(case.run.alpha)
         .map_err(|e| InputError::key(case_path, "run.alpha", e.to_string()))?;
-    if matches!(case.coupling.acceleration, Acceleration::Jacobian { .. })
+    if load_jacobian.is_some()
         && case.coupling.predictor == crate::coupling::settings::Predictor::Constant
     {
         tracing::warn!(
@@ -165,10 +168,7 @@ pub fn plan(registry: &Registry, case: &Case, case_path: &Path) -> Result<Plan, 
         time_step_s: case.run.time_step_s,
         hht,
         files: &files,
-        load_jacobian: match case.coupling.acceleration {
-            Acceleration::Jacobian { every_steps, .. } => Some(every_steps),
-            _ => None,
-        },
+        load_jacobian,
     };
     let plan = problem
         .plan(&ctx, &case.sections)
